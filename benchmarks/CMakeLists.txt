@@ -1,0 +1,10 @@
+# Google Benchmark suites; one fragment per area so areas do not edit each other's lists.
+function(granular_add_benchmark name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_LIBS} benchmark::benchmark_main granular_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+endfunction()
+include(edmd.cmake OPTIONAL)
+include(theory.cmake OPTIONAL)
+include(dem.cmake OPTIONAL)

@@ -1,0 +1,29 @@
+/// @file main.cpp
+/// The `granular` command-line program: run, theory, contact, validate, analyze.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "compare/cli/commands.hpp"
+
+namespace granular::cli {
+const char* code_version() { return GRANULAR_VERSION; }
+}  // namespace granular::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{"granular: simulations of sheared granular flows checked against kinetic theory"};
+  app.set_version_flag("--version", std::string("granular ") + granular::cli::code_version());
+  app.require_subcommand(1);
+  granular::cli::add_run_command(app);
+  // REGISTER: each area adds its add_*_command(app) call below this line.
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "granular: error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

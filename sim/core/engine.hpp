@@ -1,0 +1,62 @@
+#pragma once
+/// @file engine.hpp
+/// The small engine surface seen by the run driver (compare/run_driver) and the CLI. Both the
+/// event-driven (edmd::) and the soft-sphere (dem::) engines implement it; inside each engine the
+/// hot path is templated on the scene's physics terms.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/core/observer.hpp"
+#include "sim/core/scene.hpp"
+#include "sim/core/state.hpp"
+
+namespace granular::core {
+
+/// Counters reported in summary.json. Engines fill what applies to them.
+struct EngineCounters {
+  std::int64_t events = 0;           ///< all processed events (EDMD) or steps (DEM)
+  std::int64_t collisions = 0;       ///< binary collisions (EDMD) or new contacts (DEM)
+  std::int64_t cell_crossings = 0;   ///< EDMD cell-transit events (incl. LE strip events)
+  std::int64_t invalid_events = 0;   ///< EDMD stale queue entries discarded
+  std::int64_t regularised = 0;      ///< collisions made elastic by the collapse guard
+  std::int64_t rapid = 0;            ///< EDMD collisions closer than kCollapseGap to the
+                                     ///< particle's previous one (signature of collapse)
+  std::int64_t steps = 0;            ///< DEM time steps
+  std::int64_t force_evaluations = 0;///< DEM force-loop evaluations (RK stages count)
+};
+
+/// Engine-specific restart data, as named flat arrays (e.g. DEM contact history).
+struct RestartExtra {
+  std::map<std::string, std::vector<double>> real;
+  std::map<std::string, std::vector<std::int64_t>> integer;
+};
+
+class Engine {
+ public:
+  virtual ~Engine() = default;
+  [[nodiscard]] virtual std::string name() const = 0;  ///< "edmd" | "dem"
+  /// Advances to time t (reduced units, t >= time()). Collisions go to observers as they happen.
+  virtual void advance_to(double t) = 0;
+  [[nodiscard]] virtual double time() const = 0;
+  /// Synchronised state at time(); valid until the next advance_to.
+  [[nodiscard]] virtual const ParticleState& state() = 0;
+  [[nodiscard]] virtual EngineCounters counters() const = 0;
+  virtual void add_observer(Observer* observer) = 0;
+  /// Instantaneous contact virial sum_{contacts} r_ij (x) F_ij (DEM); EDMD returns zero (its
+  /// collisional stress comes from CollisionRecord impulses).
+  [[nodiscard]] virtual Mat3 contact_virial() const { return Mat3::Zero(); }
+  /// Restart support: extra state, and replacing the state (after construction).
+  [[nodiscard]] virtual RestartExtra restart_extra() const { return {}; }
+  virtual void restore(const ParticleState& state, const RestartExtra& extra) = 0;
+  /// Resets time-averaged counters at the start of production (counters() then counts from 0).
+  virtual void reset_counters() = 0;
+};
+
+/// Reduced units of a scene: length sigma, mass m, and time 1/gamma_dot when sheared, else
+/// sigma/sqrt(theta0) when an initial temperature is given, else 1 s.
+UnitSystem reduced_units(const Scene& scene);
+
+}  // namespace granular::core

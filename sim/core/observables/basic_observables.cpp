@@ -1,0 +1,72 @@
+#include "sim/core/observables/basic_observables.hpp"
+
+#include "sim/core/constants.hpp"
+
+namespace granular::core::observables {
+
+void BasicObservables::on_collision(const CollisionRecord& c) {
+  coll_virial_.noalias() += c.r_ij * c.impulse.transpose();
+  ++collisions_;
+}
+
+double BasicObservables::last(const std::string& name) const {
+  auto it = series_.find(name);
+  return (it == series_.end() || it->second.empty()) ? 0.0 : it->second.back();
+}
+
+void BasicObservables::on_sample(const Sample& s) {
+  const ParticleState& st = s.state;
+  const double dt = s.state.time - last_time_;
+  const bool have_interval = last_time_ >= 0.0 && dt > 0.0;
+  last_time_ = st.time;
+  if (!s.production || !have_interval) {
+    coll_virial_.setZero();
+    collisions_ = 0;
+    has_virial_ = false;
+    return;
+  }
+  const auto n = static_cast<double>(st.size());
+  const double volume = st.box.length.prod();
+  const double gd = st.box.shear_rate;
+
+  Mat3 kin = Mat3::Zero();
+  Vec3 wsum = Vec3::Zero();
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    Vec3 c = st.v[i];
+    c[kFlow] -= gd * st.x[i][kGradient];
+    kin.noalias() += c * c.transpose();
+    if (!st.omega.empty()) wsum += st.omega[i];
+  }
+  double rot = 0.0;
+  if (!st.omega.empty()) {
+    const Vec3 wbar = wsum / n;
+    for (const auto& w : st.omega) rot += (w - wbar).squaredNorm();
+    rot = kappa_ * rot / (12.0 * n);
+  }
+  series_["T_xx"].push_back(kin(0, 0) / n);
+  series_["T_yy"].push_back(kin(1, 1) / n);
+  series_["T_zz"].push_back(kin(2, 2) / n);
+  series_["T"].push_back(kin.trace() / (3.0 * n));
+  series_["T_rot"].push_back(rot);
+  series_["omega_y"].push_back(st.omega.empty() ? 0.0 : wsum[kVorticity] / n);
+  series_["collision_rate"].push_back(2.0 * static_cast<double>(collisions_) / (n * dt));
+  series_["mean_free_time"].push_back(collisions_ > 0
+                                          ? n * dt / (2.0 * static_cast<double>(collisions_))
+                                          : kNever);
+  Mat3 p = kin / volume;
+  if (has_virial_) {
+    p += contact_virial_ / volume;
+  } else {
+    p += coll_virial_ / (volume * dt);
+  }
+  p *= kPi / 6.0;  // P* = P/(rho_p sigma^2 gamma_dot^2) with rho_p = 6 m/(pi sigma^3)
+  static const char* kNames[3][3] = {{"P_xx", "P_xy", "P_xz"}, {"P_yx", "P_yy", "P_yz"},
+                                     {"P_zx", "P_zy", "P_zz"}};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) series_[kNames[a][b]].push_back(p(a, b));
+  coll_virial_.setZero();
+  collisions_ = 0;
+  has_virial_ = false;
+}
+
+}  // namespace granular::core::observables

@@ -1,0 +1,163 @@
+#include "sim/core/scene.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "sim/core/constants.hpp"
+#include "sim/core/engine.hpp"
+#include "sim/core/error.hpp"
+
+namespace granular::core {
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+void require(bool ok, const std::string& key, double value, const std::string& allowed) {
+  if (!ok) throw SceneError(key, fmt(value), allowed);
+}
+
+/// Highest solid fraction an FCC lattice holding N of its M = 4 n^3 sites can reach in the
+/// scene's box: nearest-neighbour distance a/sqrt(2) >= sigma.
+double fcc_max_solid_fraction(const Scene& s) {
+  const auto n = static_cast<double>(s.particles.count);
+  const auto& asp = s.particles.box_aspect;
+  // Cells per axis proportional to the aspect ratio, enough sites for N.
+  const double scale = std::cbrt(n / (4.0 * asp[0] * asp[1] * asp[2]));
+  double min_ratio = kNever;
+  long sites = 4;
+  for (int d = 0; d < 3; ++d) {
+    const long cells = std::max(1L, static_cast<long>(std::ceil(scale * asp[d] - 1e-9)));
+    sites *= cells;
+    min_ratio = std::min(min_ratio, asp[d] / static_cast<double>(cells));
+  }
+  // Box edge L_d = c * asp[d] with V = c^3 prod(asp) = N pi / (6 phi); lattice constant a_d = L_d/cells.
+  // Constraint a_min / sqrt(2) >= 1 (sigma = 1): c * min_ratio >= sqrt(2).
+  const double c_min = std::sqrt(2.0) / min_ratio;
+  const double v_min = c_min * c_min * c_min * asp[0] * asp[1] * asp[2];
+  (void)sites;
+  return n * kPi / (6.0 * v_min);
+}
+
+}  // namespace
+
+double Scene::shear_rate() const {
+  if (const auto* le = std::get_if<LeesEdwards>(&boundary)) return le->shear_rate;
+  return 0.0;
+}
+
+Vec3 Scene::box_lengths() const {
+  const auto& p = particles;
+  const double volume =
+      static_cast<double>(p.count) * kPi * p.diameter * p.diameter * p.diameter / (6.0 * p.solid_fraction);
+  const double c = std::cbrt(volume / (p.box_aspect[0] * p.box_aspect[1] * p.box_aspect[2]));
+  return {c * p.box_aspect[0], c * p.box_aspect[1], c * p.box_aspect[2]};
+}
+
+UnitSystem reduced_units(const Scene& scene) {
+  UnitSystem u;
+  u.length = scene.particles.diameter;
+  u.mass = scene.particles.mass;
+  const double g = scene.shear_rate();
+  if (g > 0.0) {
+    u.time = 1.0 / g;
+  } else if (scene.initial.temperature > 0.0) {
+    u.time = scene.particles.diameter / std::sqrt(scene.initial.temperature);
+  } else {
+    u.time = 1.0;
+  }
+  return u;
+}
+
+void validate(const Scene& s) {
+  require(s.version == kSceneSchemaVersion, "version", s.version,
+          "only schema version " + std::to_string(kSceneSchemaVersion) + " is supported");
+  const auto& p = s.particles;
+  require(p.count >= 2, "particles.count", static_cast<double>(p.count), "must be an integer >= 2");
+  require(p.count <= 100'000'000, "particles.count", static_cast<double>(p.count), "must be <= 1e8");
+  require(p.diameter > 0.0 && std::isfinite(p.diameter), "particles.diameter", p.diameter,
+          "must be > 0");
+  require(p.mass > 0.0 && std::isfinite(p.mass), "particles.mass", p.mass,
+          "must be > 0 (give particles.density or particles.mass)");
+  require(p.kappa > 0.0 && p.kappa <= 2.0 / 3.0, "particles.kappa", p.kappa,
+          "allowed range (0, 2/3] (2/5 uniform sphere, 2/3 thin shell)");
+  require(p.solid_fraction > 0.0 && p.solid_fraction < kPi / std::sqrt(18.0),
+          "particles.solid_fraction", p.solid_fraction, "allowed range (0, 0.7405)");
+  for (int d = 0; d < 3; ++d)
+    require(p.box_aspect[d] > 0.0, "particles.box_aspect", p.box_aspect[d], "entries must be > 0");
+  require(!p.species.empty() && p.species.size() <= 255, "particles.species",
+          static_cast<double>(p.species.size()), "needs 1..255 labels");
+
+  std::visit(
+      [&](const auto& r) {
+        using R = std::decay_t<decltype(r)>;
+        if constexpr (std::is_same_v<R, ConstantRestitution>) {
+          require(r.e >= 0.0 && r.e <= 1.0, "collision.e", r.e, "allowed range [0, 1]");
+        } else {
+          require(r.e0 >= 0.0 && r.e0 <= 1.0, "collision.e0", r.e0, "allowed range [0, 1]");
+          require(r.v0 > 0.0, "collision.V0", r.v0, "must be > 0 (omit V0 for constant e)");
+        }
+      },
+      s.restitution);
+  if (const auto* rw = std::get_if<RoughWalton>(&s.tangential)) {
+    require(rw->mu >= 0.0, "collision.mu", rw->mu, "must be >= 0");
+    require(rw->beta0 >= -1.0 && rw->beta0 <= 1.0, "collision.beta0", rw->beta0,
+            "allowed range [-1, 1]");
+  }
+  require(s.collapse.tc >= 0.0, "collision.tc", s.collapse.tc, "must be >= 0 s");
+
+  if (const auto* le = std::get_if<LeesEdwards>(&s.boundary)) {
+    require(le->shear_rate > 0.0 && std::isfinite(le->shear_rate), "boundary.shear_rate",
+            le->shear_rate, "must be > 0 1/s for Lees-Edwards");
+  }
+  if (const auto* g = std::get_if<UniformGravity>(&s.body_force)) {
+    // In a periodic image stack nothing holds particles up: gravity needs walls (not yet).
+    require(g->g.norm() == 0.0, "gravity", g->g.norm(),
+            "gravity needs bounding walls, which this version does not provide");
+  }
+
+  const auto& init = s.initial;
+  if (init.placement == Placement::kFccMelt) {
+    const double phi_max = fcc_max_solid_fraction(s);
+    require(p.solid_fraction <= phi_max, "particles.solid_fraction", p.solid_fraction,
+            "the FCC-melt initial state reaches at most " + fmt(phi_max) +
+                " for this N and box aspect");
+    require(init.melt_collisions_per_particle >= 0.0, "initial.melt_collisions_per_particle",
+            init.melt_collisions_per_particle, "must be >= 0");
+  } else {
+    require(p.solid_fraction <= 0.30, "particles.solid_fraction", p.solid_fraction,
+            "random sequential addition reaches at most 0.30 here; use initial.placement = "
+            "\"fcc_melt\"");
+  }
+  if (init.velocity == VelocityInit::kPaperShear) {
+    require(s.shear_rate() > 0.0, "initial.velocity", 0.0,
+            "\"paper_shear\" needs a Lees-Edwards shear rate; use \"maxwell\" with a temperature");
+    require(init.noise >= 0.0, "initial.noise", init.noise, "must be >= 0");
+  } else {
+    require(init.temperature > 0.0, "initial.temperature", init.temperature,
+            "must be > 0 m^2/s^2 for Maxwellian velocities");
+  }
+
+  const auto& r = s.run;
+  require(r.duration >= 0.0, "run.duration", r.duration, "must be >= 0 s");
+  require(r.equilibration >= 0.0, "run.equilibration", r.equilibration, "must be >= 0 s");
+  require(r.max_events >= 0, "run.max_events", static_cast<double>(r.max_events), "must be >= 0");
+  require(r.collisions_per_particle >= 0.0, "run.collisions_per_particle",
+          r.collisions_per_particle, "must be >= 0");
+  require(r.duration > 0.0 || r.max_events > 0 || r.collisions_per_particle > 0.0, "run.duration",
+          r.duration, "give run.duration, run.strain, run.max_events or run.collisions_per_particle");
+  const auto& o = s.output;
+  require(o.sample_interval >= 0.0, "output.sample_interval", o.sample_interval, "must be >= 0 s");
+  require(o.snapshot_interval >= 0.0, "output.snapshot_interval", o.snapshot_interval,
+          "must be >= 0 s");
+  require(o.checkpoint_interval >= 0.0, "output.checkpoint_interval", o.checkpoint_interval,
+          "must be >= 0 s");
+  require(o.block_count >= 2 && o.block_count <= 10000, "output.blocks", o.block_count,
+          "allowed range [2, 10000]");
+}
+
+}  // namespace granular::core

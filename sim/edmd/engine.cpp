@@ -1,0 +1,686 @@
+#include "sim/edmd/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <vector>
+
+#include "sim/core/constants.hpp"
+#include "sim/core/error.hpp"
+#include "sim/edmd/collision_rules.hpp"
+#include "sim/edmd/event_queue.hpp"
+#include "sim/edmd/prediction.hpp"
+
+namespace granular::edmd {
+namespace {
+
+using core::Int3;
+using core::kGradient;
+using core::kNever;
+using core::Vec3;
+
+/// Reduced-unit physics parameters of one engine instance.
+struct Physics {
+  double shear_rate = 0.0;  ///< reduced gamma_dot (1 or 0)
+  double kappa = 0.4;
+  double mu = 0.0;
+  double beta0 = -1.0;
+  double tc = 0.0;  ///< collapse guard (reduced time)
+};
+
+/// Per-particle hot data: one 64-byte cache line.
+struct alignas(64) Body {
+  Vec3 x;               ///< position at local time t
+  Vec3 v;               ///< velocity
+  double t = 0.0;       ///< local time (delayed-state streaming)
+  std::int32_t next = -1;     ///< next particle in the same cell
+  std::uint32_t ncoll = 0;    ///< collision counter (invalidates partners' predictions)
+};
+
+/// The pending event of one particle.
+struct PendingEvent {
+  double t_coll = kNever;
+  double t_transit = kNever;
+  std::int32_t partner = -1;
+  std::uint32_t partner_count = 0;
+  std::int8_t transit_kind = -1;  ///< 2*d + (up ? 1 : 0) for axis d, 6/7 for strip -/+
+};
+
+constexpr std::int8_t kStripDown = 6;
+constexpr std::int8_t kStripUp = 7;
+
+template <class Rest, bool kRough>
+class EdmdEngine final : public core::Engine {
+ public:
+  EdmdEngine(const Physics& phys, Rest rest, const core::ParticleState& s)
+      : phys_(phys), rest_(rest) {
+    restore(s, {});
+  }
+
+  [[nodiscard]] std::string name() const override { return "edmd"; }
+  [[nodiscard]] double time() const override { return time_; }
+  [[nodiscard]] core::EngineCounters counters() const override { return counters_; }
+  void add_observer(core::Observer* o) override { observers_.push_back(o); }
+  void reset_counters() override { counters_ = {}; }
+
+  void advance_to(double t_end) override {
+    while (queue_.top_key() <= t_end) {
+      const std::size_t i = queue_.top();
+      const PendingEvent& ev = events_[i];
+      ++counters_.events;
+      guard_progress(ev);
+      if (ev.t_coll <= ev.t_transit) {
+        const auto j = static_cast<std::size_t>(ev.partner);
+        if (body_[j].ncoll != ev.partner_count) {
+          ++counters_.invalid_events;
+          now_ = ev.t_coll;
+          predict(i);
+          continue;
+        }
+        now_ = ev.t_coll;
+        collide(i, j);
+      } else {
+        now_ = ev.t_transit;
+        transit(i, ev.transit_kind);
+      }
+    }
+    time_ = std::max(time_, t_end);
+    now_ = time_;
+  }
+
+  const core::ParticleState& state() override {
+    sync_.time = time_;
+    sync_.box.le_offset = offset(time_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      sync_.x[i] = body_[i].x + body_[i].v * (time_ - body_[i].t);
+      sync_.v[i] = body_[i].v;
+      if constexpr (kRough) sync_.omega[i] = spin_[i];
+    }
+    sync_.image = image_;
+    sync_.le_shift_x = le_shift_;
+    return sync_;
+  }
+
+  [[nodiscard]] core::RestartExtra restart_extra() const override {
+    core::RestartExtra e;
+    e.integer["counters"] = {counters_.events,         counters_.collisions,
+                             counters_.cell_crossings, counters_.invalid_events,
+                             counters_.regularised,    counters_.rapid};
+    e.real["t_last_collision"] = t_last_coll_;
+    return e;
+  }
+
+  void restore(const core::ParticleState& s, const core::RestartExtra& extra) override {
+    n_ = s.size();
+    box_ = s.box;
+    time_ = now_ = s.time;
+    sync_ = s;
+    if (kRough && sync_.omega.size() != n_) sync_.omega.assign(n_, Vec3::Zero());
+    if (sync_.image.size() != n_) sync_.image.assign(n_, Int3::Zero());
+    if (sync_.le_shift_x.size() != n_) sync_.le_shift_x.assign(n_, 0.0);
+    if (sync_.species.size() != n_) sync_.species.assign(n_, 0);
+    image_ = sync_.image;
+    le_shift_ = sync_.le_shift_x;
+    body_.assign(n_, Body{});
+    for (std::size_t i = 0; i < n_; ++i) {
+      body_[i].x = s.x[i];
+      body_[i].v = s.v[i];
+      body_[i].t = s.time;
+    }
+    if constexpr (kRough) spin_ = sync_.omega;
+    t_last_coll_.assign(n_, -kNever);
+    rapid_.assign(n_, 0);
+    if (auto it = extra.real.find("t_last_collision"); it != extra.real.end() && it->second.size() == n_)
+      t_last_coll_ = it->second;
+    if (auto it = extra.integer.find("counters"); it != extra.integer.end() && it->second.size() == 6) {
+      const auto& c = it->second;
+      counters_.events = c[0];
+      counters_.collisions = c[1];
+      counters_.cell_crossings = c[2];
+      counters_.invalid_events = c[3];
+      counters_.regularised = c[4];
+      counters_.rapid = c[5];
+    }
+    build_cells();
+    events_.assign(n_, PendingEvent{});
+    queue_.resize(n_);
+    for (std::size_t i = 0; i < n_; ++i) predict(i);
+  }
+
+  /// Bytes of engine memory per particle (benchmarks).
+  [[nodiscard]] double memory_per_particle() const {
+    const double bytes = static_cast<double>(body_.capacity() * sizeof(Body) +
+                                             events_.capacity() * sizeof(PendingEvent) +
+                                             queue_.memory_bytes() +
+                                             cell_.capacity() * sizeof(Int3) +
+                                             prev_.capacity() * sizeof(std::int32_t) +
+                                             strip_.capacity() * sizeof(std::int32_t) +
+                                             t_last_coll_.capacity() * sizeof(double) +
+                                             rapid_.capacity() * sizeof(std::int32_t));
+    return bytes / static_cast<double>(n_);
+  }
+
+ private:
+  // ---- geometry -------------------------------------------------------------------------
+  [[nodiscard]] double offset(double t) const {
+    if (phys_.shear_rate == 0.0) return 0.0;
+    const double lx = box_.length[0];
+    double d = std::fmod(phys_.shear_rate * box_.length[kGradient] * t, lx);
+    if (d < 0.0) d += lx;
+    return d;
+  }
+
+  /// Minimum image of dr = x_j - x_i, dv = v_j - v_i with Lees-Edwards shifts at offset d.
+  void min_image(Vec3& dr, Vec3& dv, double d) const {
+    const Vec3& L = box_.length;
+    if (dr[2] > 0.5 * L[2]) {
+      dr[2] -= L[2];
+      dr[0] -= d;
+      dv[0] -= phys_.shear_rate * L[2];
+    } else if (dr[2] < -0.5 * L[2]) {
+      dr[2] += L[2];
+      dr[0] += d;
+      dv[0] += phys_.shear_rate * L[2];
+    }
+    dr[0] -= L[0] * std::nearbyint(dr[0] * inv_len_[0]);
+    dr[1] -= L[1] * std::nearbyint(dr[1] * inv_len_[1]);
+  }
+
+  [[nodiscard]] Vec3 position(std::size_t i, double t) const {
+    return body_[i].x + body_[i].v * (t - body_[i].t);
+  }
+
+  void sync(std::size_t i) {
+    body_[i].x += body_[i].v * (now_ - body_[i].t);
+    body_[i].t = now_;
+  }
+
+  // ---- cells ----------------------------------------------------------------------------
+  void build_cells() {
+    const Vec3& L = box_.length;
+    for (int d = 0; d < 3; ++d) {
+      nc_[d] = static_cast<std::int32_t>(std::floor(L[d] * (1.0 - 1e-12)));
+      if (nc_[d] < 4) {
+        std::ostringstream m;
+        m << "box edge " << d << " is " << L[d]
+          << " sigma; the cell list needs at least 4 sigma per axis (increase N or the aspect)";
+        throw core::SimulationError(m.str());
+      }
+      cw_[d] = L[d] / nc_[d];
+      inv_len_[d] = 1.0 / L[d];
+    }
+    head_.assign(static_cast<std::size_t>(nc_[0]) * nc_[1] * nc_[2], -1);
+    cell_.assign(n_, Int3::Zero());
+    prev_.assign(n_, -1);
+    strip_.assign(n_, -1);
+    for (std::size_t i = 0; i < n_; ++i) {
+      Int3 c;
+      for (int d = 0; d < 3; ++d) c[d] = floor_cell(body_[i].x[d], d);
+      cell_[i] = c;
+      insert(i);
+      strip_[i] = compute_strip(i);
+    }
+  }
+
+  [[nodiscard]] std::int32_t floor_cell(double x, int d) const {
+    auto c = static_cast<std::int32_t>(std::floor((x + 0.5 * box_.length[d]) / cw_[d]));
+    return std::clamp(c, 0, nc_[d] - 1);
+  }
+
+  [[nodiscard]] std::size_t cell_index(const Int3& c) const {
+    return (static_cast<std::size_t>(c[2]) * nc_[1] + c[1]) * nc_[0] + c[0];
+  }
+
+  void insert(std::size_t i) {
+    const std::size_t k = cell_index(cell_[i]);
+    body_[i].next = head_[k];
+    prev_[i] = -1;
+    if (head_[k] >= 0) prev_[head_[k]] = static_cast<std::int32_t>(i);
+    head_[k] = static_cast<std::int32_t>(i);
+  }
+
+  void remove(std::size_t i) {
+    const std::int32_t nx = body_[i].next;
+    const std::int32_t pv = prev_[i];
+    if (pv >= 0) {
+      body_[pv].next = nx;
+    } else {
+      head_[cell_index(cell_[i])] = nx;
+    }
+    if (nx >= 0) prev_[nx] = pv;
+  }
+
+  /// Strip cell: the x cell of the opposite boundary layer's grid that particle i faces across
+  /// the sliding face (-1 when i is not in a boundary layer or there is no shear).
+  [[nodiscard]] std::int32_t compute_strip(std::size_t i) const {
+    if (phys_.shear_rate == 0.0) return -1;
+    const std::int32_t cz = cell_[i][2];
+    const double d = offset(now_);
+    double u;
+    if (cz == nc_[2] - 1) {
+      u = body_[i].x[0] - d;  // top layer seen from the bottom grid
+    } else if (cz == 0) {
+      u = body_[i].x[0] + d;  // bottom layer seen from the top grid
+    } else {
+      return -1;
+    }
+    const double lx = box_.length[0];
+    u -= lx * std::floor((u + 0.5 * lx) * inv_len_[0]);
+    return floor_cell(u, 0);
+  }
+
+  // ---- prediction -----------------------------------------------------------------------
+  /// Full re-prediction of particle i at time now_: earliest collision against all particles in
+  /// the 27 neighbour cells (strip cells across the sliding face) and the next transit.
+  void predict(std::size_t i) {
+    PendingEvent& ev = events_[i];
+    ev = PendingEvent{};
+    const Vec3 xi = position(i, now_);
+    const Vec3 vi = body_[i].v;
+    const double d = offset(now_);
+    const Int3 c = cell_[i];
+    double best = kNever;
+    std::int32_t partner = -1;
+    for (int dz = -1; dz <= 1; ++dz) {
+      std::int32_t cz = c[2] + dz;
+      const bool across = (cz < 0 || cz >= nc_[2]);
+      cz = (cz + nc_[2]) % nc_[2];
+      const std::int32_t xbase = (across && strip_[i] >= 0) ? strip_[i] : c[0];
+      for (int dy = -1; dy <= 1; ++dy) {
+        const std::int32_t cy = (c[1] + dy + nc_[1]) % nc_[1];
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::int32_t cx = (xbase + dx + nc_[0]) % nc_[0];
+          std::int32_t j = head_[(static_cast<std::size_t>(cz) * nc_[1] + cy) * nc_[0] + cx];
+          while (j >= 0) {
+            if (static_cast<std::size_t>(j) != i) {
+              const Body& bj = body_[j];
+              Vec3 dr = bj.x + bj.v * (now_ - bj.t) - xi;
+              Vec3 dv = bj.v - vi;
+              min_image(dr, dv, d);
+              const double t = quadratic_contact_time(dr, dv, 1.0);
+              if (now_ + t < best) {
+                best = now_ + t;
+                partner = j;
+              }
+            }
+            j = bj_next(j);
+          }
+        }
+      }
+    }
+    if (partner >= 0) {
+      ev.t_coll = best;
+      ev.partner = partner;
+      ev.partner_count = body_[partner].ncoll;
+    }
+    next_transit(i, xi, ev);
+    queue_.update(i, std::min(ev.t_coll, ev.t_transit));
+  }
+
+  [[nodiscard]] std::int32_t bj_next(std::int32_t j) const { return body_[j].next; }
+
+  void next_transit(std::size_t i, const Vec3& xi, PendingEvent& ev) const {
+    const Vec3& v = body_[i].v;
+    double best = kNever;
+    std::int8_t kind = -1;
+    for (int d = 0; d < 3; ++d) {
+      const double lo = -0.5 * box_.length[d] + cell_[i][d] * cw_[d];
+      double t = kNever;
+      std::int8_t k = -1;
+      if (v[d] > 0.0) {
+        t = (lo + cw_[d] - xi[d]) / v[d];
+        k = static_cast<std::int8_t>(2 * d + 1);
+      } else if (v[d] < 0.0) {
+        t = (lo - xi[d]) / v[d];
+        k = static_cast<std::int8_t>(2 * d);
+      }
+      if (t < best) {
+        best = t;
+        kind = k;
+      }
+    }
+    if (strip_[i] >= 0) {
+      const bool top = cell_[i][2] == nc_[2] - 1;
+      const double lx = box_.length[0];
+      const double vu = v[0] + (top ? -1.0 : 1.0) * phys_.shear_rate * box_.length[2];
+      double u = xi[0] + (top ? -1.0 : 1.0) * offset(now_);
+      const double centre = -0.5 * lx + (strip_[i] + 0.5) * cw_[0];
+      double rel = u - centre;
+      rel -= lx * std::nearbyint(rel * inv_len_[0]);
+      double t = kNever;
+      std::int8_t k = -1;
+      if (vu > 0.0) {
+        t = (0.5 * cw_[0] - rel) / vu;
+        k = kStripUp;
+      } else if (vu < 0.0) {
+        t = (-0.5 * cw_[0] - rel) / vu;
+        k = kStripDown;
+      }
+      if (t < best) {
+        best = t;
+        kind = k;
+      }
+    }
+    ev.t_transit = now_ + std::max(best, 0.0);
+    ev.transit_kind = kind;
+  }
+
+  // ---- events ---------------------------------------------------------------------------
+  void collide(std::size_t i, std::size_t j) {
+    sync(i);
+    sync(j);
+    Vec3 dr = body_[j].x - body_[i].x;
+    Vec3 dv = body_[j].v - body_[i].v;
+    min_image(dr, dv, offset(now_));
+    const double r = dr.norm();
+    const Vec3 k = dr / r;
+    const Vec3 g = -dv;  // v_i - v_j (image frame)
+    double e = rest_(k.dot(g));
+    bool regularised = false;
+    if (phys_.tc > 0.0 && (now_ - t_last_coll_[i] < phys_.tc || now_ - t_last_coll_[j] < phys_.tc)) {
+      e = 1.0;
+      regularised = true;
+      ++counters_.regularised;
+    }
+    PairImpulse imp;
+    double e_before = 0.0;
+    if constexpr (kRough) {
+      e_before = rotational_energy(i) + rotational_energy(j);
+      imp = rough_collision(k, g, spin_[i], spin_[j], e, phys_.mu, phys_.beta0, phys_.kappa, 1.0);
+      spin_[i] += imp.dw;
+      spin_[j] += imp.dw;
+    } else {
+      imp = smooth_collision(k, g, e);
+    }
+    const Vec3 vi_old = body_[i].v;
+    const Vec3 vj_old = body_[j].v;
+    body_[i].v += imp.dv_i;
+    body_[j].v += imp.dv_j;
+    ++body_[i].ncoll;
+    ++body_[j].ncoll;
+    ++counters_.collisions;
+    track_collapse(i);
+    track_collapse(j);
+    if (!observers_.empty()) {
+      core::CollisionRecord rec;
+      rec.t = now_;
+      rec.i = static_cast<std::int64_t>(i);
+      rec.j = static_cast<std::int64_t>(j);
+      rec.r_ij = dr;
+      rec.impulse = imp.dv_j;  // m = 1
+      double de = 0.5 * (vi_old.squaredNorm() + vj_old.squaredNorm() - body_[i].v.squaredNorm() -
+                         body_[j].v.squaredNorm());
+      if constexpr (kRough) de += e_before - rotational_energy(i) - rotational_energy(j);
+      rec.energy_loss = de;
+      rec.normal_speed = imp.vn;
+      rec.regularised = regularised;
+      for (auto* o : observers_) o->on_collision(rec);
+    }
+    t_last_coll_[i] = now_;
+    t_last_coll_[j] = now_;
+    predict(i);
+    predict(j);
+  }
+
+  [[nodiscard]] double rotational_energy(std::size_t i) const {
+    // I = kappa m sigma^2 / 4 with m = sigma = 1
+    return 0.125 * phys_.kappa * spin_[i].squaredNorm();
+  }
+
+  void track_collapse(std::size_t i) {
+    if (now_ - t_last_coll_[i] < kCollapseGap * std::max(1.0, std::abs(now_))) {
+      ++counters_.rapid;
+      if (++rapid_[i] > kCollapseCollisions) {
+        std::ostringstream m;
+        m << "inelastic collapse detected: particle " << i << " had more than "
+          << kCollapseCollisions << " consecutive collisions less than " << kCollapseGap
+          << " time units apart at t = " << now_
+          << "; regularise with collision.tc (TC model) or use the DEM engine";
+        throw core::SimulationError(m.str());
+      }
+    } else {
+      rapid_[i] = 0;
+    }
+  }
+
+  void guard_progress(const PendingEvent& ev) {
+    const double t = std::min(ev.t_coll, ev.t_transit);
+    if (t <= last_event_time_) {
+      if (++stalled_ > 50'000'000) {
+        throw core::SimulationError("event loop stalled: 5e7 consecutive events at t = " +
+                                    std::to_string(t) + " without time advancing");
+      }
+    } else {
+      stalled_ = 0;
+      last_event_time_ = t;
+    }
+  }
+
+  void transit(std::size_t i, std::int8_t kind) {
+    sync(i);
+    ++counters_.cell_crossings;
+    if (kind == kStripUp || kind == kStripDown) {
+      strip_[i] = (strip_[i] + (kind == kStripUp ? 1 : -1) + nc_[0]) % nc_[0];
+      predict(i);
+      return;
+    }
+    const int d = kind / 2;
+    const int dir = (kind % 2) ? 1 : -1;
+    remove(i);
+    Int3 c = cell_[i];
+    c[d] += dir;
+    Body& b = body_[i];
+    if (c[d] < 0 || c[d] >= nc_[d]) {
+      // Periodic wrap across the box face.
+      c[d] = (c[d] + nc_[d]) % nc_[d];
+      b.x[d] -= dir * box_.length[d];
+      image_[i][d] += dir;
+      if (d == kGradient && phys_.shear_rate != 0.0) {
+        const double off = offset(now_);
+        b.x[0] -= dir * off;
+        b.v[0] -= dir * phys_.shear_rate * box_.length[2];
+        le_shift_[i] += dir * off;
+        const double lx = box_.length[0];
+        const double wraps = std::floor((b.x[0] + 0.5 * lx) * inv_len_[0]);
+        b.x[0] -= wraps * lx;
+        image_[i][0] += static_cast<std::int32_t>(wraps);
+        c[0] = floor_cell(b.x[0], 0);
+      }
+    }
+    cell_[i] = c;
+    insert(i);
+    if (d == kGradient) strip_[i] = compute_strip(i);
+    predict(i);
+  }
+
+  Physics phys_;
+  Rest rest_;
+  std::size_t n_ = 0;
+  core::Box box_;
+  Vec3 inv_len_ = Vec3::Ones();
+  double time_ = 0.0;
+  double now_ = 0.0;
+  double last_event_time_ = -kNever;
+  std::int64_t stalled_ = 0;
+  std::vector<Body> body_;
+  std::vector<Vec3> spin_;
+  std::vector<Int3> image_;
+  std::vector<double> le_shift_;
+  std::vector<double> t_last_coll_;
+  std::vector<std::int32_t> rapid_;
+  Int3 nc_ = Int3::Zero();
+  Vec3 cw_ = Vec3::Ones();
+  std::vector<std::int32_t> head_;
+  std::vector<std::int32_t> prev_;
+  std::vector<Int3> cell_;
+  std::vector<std::int32_t> strip_;
+  std::vector<PendingEvent> events_;
+  TournamentQueue queue_;
+  core::EngineCounters counters_;
+  std::vector<core::Observer*> observers_;
+  core::ParticleState sync_;
+};
+
+Physics physics_of(const core::Scene& scene) {
+  const core::UnitSystem u = core::reduced_units(scene);
+  Physics p;
+  p.shear_rate = scene.shear_rate() * u.time;
+  p.kappa = scene.particles.kappa;
+  if (const auto* r = std::get_if<core::RoughWalton>(&scene.tangential)) {
+    p.mu = r->mu;
+    p.beta0 = r->beta0;
+  }
+  p.tc = scene.collapse.tc / u.time;
+  return p;
+}
+
+/// The only std::visit over the scene's physics variants: maps them to the explicit list of
+/// supported instantiations {ConstantE, ImpactVelocityE} x {smooth, rough}.
+std::unique_ptr<core::Engine> build(const core::Scene& scene, const core::ParticleState& state) {
+  const Physics phys = physics_of(scene);
+  const core::UnitSystem u = core::reduced_units(scene);
+  const bool rough = std::holds_alternative<core::RoughWalton>(scene.tangential);
+  return std::visit(
+      [&](const auto& r) -> std::unique_ptr<core::Engine> {
+        using R = std::decay_t<decltype(r)>;
+        if constexpr (std::is_same_v<R, core::ConstantRestitution>) {
+          const ConstantE rest{r.e};
+          if (rough) return std::make_unique<EdmdEngine<ConstantE, true>>(phys, rest, state);
+          return std::make_unique<EdmdEngine<ConstantE, false>>(phys, rest, state);
+        } else {
+          const ImpactVelocityE rest{r.e0, r.v0 * u.time / u.length};
+          if (rough) return std::make_unique<EdmdEngine<ImpactVelocityE, true>>(phys, rest, state);
+          return std::make_unique<EdmdEngine<ImpactVelocityE, false>>(phys, rest, state);
+        }
+      },
+      scene.restitution);
+}
+
+/// FCC sites for N particles in the scene's box (reduced units), cells per axis proportional to
+/// the box aspect, a random subset of sites occupied.
+std::vector<Vec3> fcc_positions(const core::Scene& scene, const Vec3& L, std::mt19937_64& rng) {
+  const auto n = static_cast<std::size_t>(scene.particles.count);
+  const auto& asp = scene.particles.box_aspect;
+  const double scale = std::cbrt(static_cast<double>(n) / (4.0 * asp[0] * asp[1] * asp[2]));
+  Int3 cells;
+  for (int d = 0; d < 3; ++d)
+    cells[d] = std::max(1, static_cast<int>(std::ceil(scale * asp[d] - 1e-9)));
+  const Vec3 a(L[0] / cells[0], L[1] / cells[1], L[2] / cells[2]);
+  static constexpr double kBasis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  std::vector<Vec3> sites;
+  sites.reserve(4 * static_cast<std::size_t>(cells.prod()));
+  for (int iz = 0; iz < cells[2]; ++iz)
+    for (int iy = 0; iy < cells[1]; ++iy)
+      for (int ix = 0; ix < cells[0]; ++ix)
+        for (const auto& b : kBasis) {
+          Vec3 p((ix + b[0] + 0.25) * a[0], (iy + b[1] + 0.25) * a[1], (iz + b[2] + 0.25) * a[2]);
+          sites.push_back(p - 0.5 * L);
+        }
+  std::shuffle(sites.begin(), sites.end(), rng);
+  sites.resize(n);
+  return sites;
+}
+
+std::vector<Vec3> random_positions(std::size_t n, const Vec3& L, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<Vec3> x;
+  x.reserve(n);
+  std::size_t attempts = 0;
+  while (x.size() < n) {
+    if (++attempts > 1000 * n + 100000)
+      throw core::SimulationError("random sequential addition failed to place all particles");
+    const Vec3 p(u(rng) * L[0], u(rng) * L[1], u(rng) * L[2]);
+    bool ok = true;
+    for (const auto& q : x) {  // O(N^2); only used for small, dilute scenes
+      Vec3 d = p - q;
+      for (int k = 0; k < 3; ++k) d[k] -= L[k] * std::nearbyint(d[k] / L[k]);
+      if (d.squaredNorm() < 1.0) {
+        ok = false;
+        break;
+      }
+    }
+    if (ok) x.push_back(p);
+  }
+  return x;
+}
+
+void maxwell_velocities(std::vector<Vec3>& v, double theta, std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0.0, std::sqrt(theta));
+  Vec3 mean = Vec3::Zero();
+  for (auto& vi : v) {
+    vi = Vec3(g(rng), g(rng), g(rng));
+    mean += vi;
+  }
+  mean /= static_cast<double>(v.size());
+  double k = 0.0;
+  for (auto& vi : v) {
+    vi -= mean;
+    k += vi.squaredNorm();
+  }
+  const double scale = std::sqrt(3.0 * theta * static_cast<double>(v.size()) / k);
+  for (auto& vi : v) vi *= scale;
+}
+
+}  // namespace
+
+core::ParticleState initial_state(const core::Scene& scene) {
+  const core::UnitSystem u = core::reduced_units(scene);
+  const Vec3 L = scene.box_lengths() / u.length;
+  const auto n = static_cast<std::size_t>(scene.particles.count);
+  std::mt19937_64 rng(scene.seed);
+  core::ParticleState s;
+  s.time = 0.0;
+  s.box.length = L;
+  s.box.shear_rate = scene.shear_rate() * u.time;
+  s.v.assign(n, Vec3::Zero());
+  s.image.assign(n, Int3::Zero());
+  s.le_shift_x.assign(n, 0.0);
+  if (scene.initial.placement == core::Placement::kFccMelt) {
+    s.x = fcc_positions(scene, L, rng);
+    if (scene.initial.melt_collisions_per_particle > 0.0) {
+      // Melt stage: elastic smooth spheres, no shear, Maxwellian at theta = 1 (reduced).
+      core::ParticleState melt = s;
+      melt.box.shear_rate = 0.0;
+      maxwell_velocities(melt.v, 1.0, rng);
+      EdmdEngine<ConstantE, false> e(Physics{}, ConstantE{1.0}, melt);
+      const auto target = static_cast<std::int64_t>(scene.initial.melt_collisions_per_particle *
+                                                    static_cast<double>(n) / 2.0);
+      double t = 0.0;
+      while (e.counters().collisions < target) e.advance_to(t += 0.05);
+      const core::ParticleState& m = e.state();
+      for (std::size_t i = 0; i < n; ++i) {
+        s.x[i] = m.x[i];
+        for (int d = 0; d < 3; ++d) s.x[i][d] -= L[d] * std::floor(s.x[i][d] / L[d] + 0.5);
+      }
+    }
+  } else {
+    s.x = random_positions(n, L, rng);
+  }
+  if (scene.initial.velocity == core::VelocityInit::kPaperShear) {
+    // Paper Sec. III: v_x = gamma_dot z + small random part, v_y = v_z = 0, no spin.
+    std::uniform_real_distribution<double> noise(-1.0, 1.0);
+    const double amp = scene.initial.noise * 0.5 * s.box.shear_rate * L[2];
+    for (std::size_t i = 0; i < n; ++i)
+      s.v[i] = Vec3(s.box.shear_rate * s.x[i][2] + amp * noise(rng), 0.0, 0.0);
+  } else {
+    maxwell_velocities(s.v, scene.initial.temperature * u.time * u.time / (u.length * u.length), rng);
+  }
+  if (!std::holds_alternative<core::Smooth>(scene.tangential)) s.omega.assign(n, Vec3::Zero());
+  s.species.assign(n, 0);
+  if (scene.initial.colouring == core::Colouring::kHalves)
+    for (std::size_t i = 0; i < n; ++i) s.species[i] = s.x[i][2] > 0.0 ? 0 : 1;
+  return s;
+}
+
+std::unique_ptr<core::Engine> make_engine(const core::Scene& scene) {
+  return build(scene, initial_state(scene));
+}
+
+std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
+                                          const core::ParticleState& state) {
+  return build(scene, state);
+}
+
+}  // namespace granular::edmd

@@ -1,0 +1,52 @@
+#pragma once
+/// @file engine.hpp
+/// Event-driven hard-sphere engine (the paper's "modified hard-sphere model", SPEC §1).
+///
+/// Algorithm (reduced units sigma = m = 1):
+///  - delayed-state streaming: particle i stores (x_i, v_i, t_i); its position at time t is
+///    x_i + v_i (t - t_i), and it is only brought up to date when it takes part in an event;
+///  - one pending event per particle (its earliest predicted collision or cell transit), in a
+///    TournamentQueue; collision predictions are invalidated lazily by per-particle collision
+///    counters (a stale entry makes its owner re-predict when it reaches the top);
+///  - a cell list with cells >= sigma and >= 4 cells per axis. Under Lees-Edwards the layer of
+///    cells across z = +-Lz/2 slides by the LE offset: each particle in the top (bottom) layer
+///    also tracks the cell it occupies in the frame of the bottom (top) layer's grid (its "strip"
+///    cell) and gets a strip-transit event when that changes, so the 3x3 neighbour cells across
+///    the sliding face are always the right ones (no scan of the whole strip);
+///  - Lees-Edwards boundaries: crossing z = +Lz/2 maps (x, z, v_x) to (x - d, z - Lz,
+///    v_x - gamma_dot Lz) with d the LE offset, and pair minimum images include the same shift.
+///
+/// Collapse: with constant e < 1 dense systems can undergo inelastic collapse (infinitely many
+/// collisions in finite time). In double precision a collapsing group ends after a few dozen
+/// collisions with relative velocities rounded to exactly zero (a touching cluster). The engine
+/// counts every collision that follows the particle's previous one by less than kCollapseGap
+/// (EngineCounters::rapid; the run summary reports it and warns), and throws
+/// core::SimulationError naming the particle and the time if one particle has more than
+/// kCollapseCollisions such collisions in a row (time no longer advancing). The documented
+/// regularisation is the TC model (Scene::collapse.tc, Luding & McNamara 1998): a collision
+/// closer than tc to either partner's previous collision is elastic.
+#include <cstdint>
+#include <memory>
+
+#include "sim/core/engine.hpp"
+#include "sim/core/scene.hpp"
+
+namespace granular::edmd {
+
+/// Consecutive collisions of one particle, each less than kCollapseGap * max(1, |t|) (reduced
+/// time) after the previous, that count as inelastic collapse.
+inline constexpr int kCollapseCollisions = 20000;
+inline constexpr double kCollapseGap = 1e-10;
+
+/// Builds the initial state described by the scene (placement, melt stage, velocities,
+/// colours) and returns a ready engine. Reduced units: core::reduced_units(scene).
+std::unique_ptr<core::Engine> make_engine(const core::Scene& scene);
+
+/// Builds an engine around a given state (tests, restarts). The scene supplies the physics.
+std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
+                                          const core::ParticleState& state);
+
+/// Initial state of a scene in reduced units (used by make_engine, and by the DEM engine).
+core::ParticleState initial_state(const core::Scene& scene);
+
+}  // namespace granular::edmd

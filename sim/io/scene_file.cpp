@@ -1,0 +1,370 @@
+#include "sim/io/scene_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "sim/core/constants.hpp"
+#include "sim/core/error.hpp"
+
+namespace granular::io {
+namespace {
+
+using core::SceneError;
+
+/// SI factor of each accepted unit, by dimension.
+const std::map<std::string, std::map<std::string, double>>& unit_table() {
+  static const std::map<std::string, std::map<std::string, double>> kTable = {
+      {"length", {{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}, {"um", 1e-6}}},
+      {"time", {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"min", 60.0}, {"h", 3600.0}}},
+      {"mass", {{"kg", 1.0}, {"g", 1e-3}, {"mg", 1e-6}}},
+      {"density", {{"kg/m^3", 1.0}, {"g/cm^3", 1e3}}},
+      {"rate", {{"1/s", 1.0}, {"Hz", 1.0}}},
+      {"velocity", {{"m/s", 1.0}, {"cm/s", 1e-2}, {"mm/s", 1e-3}}},
+      {"acceleration", {{"m/s^2", 1.0}}},
+      {"specific_energy", {{"m^2/s^2", 1.0}, {"J/kg", 1.0}}},
+      {"stiffness", {{"kg/s^2", 1.0}, {"N/m", 1.0}}},
+      {"damping", {{"kg/s", 1.0}, {"N*s/m", 1.0}}},
+      {"hertz_stiffness", {{"Pa*m^0.5", 1.0}, {"N/m^1.5", 1.0}}},
+      {"force", {{"N", 1.0}}},
+  };
+  return kTable;
+}
+
+std::string describe(const toml::node& n) {
+  std::ostringstream s;
+  if (n.is_string()) {
+    s << '"' << n.as_string()->get() << '"';
+  } else {
+    s << n;
+  }
+  return s.str();
+}
+
+/// A view of one TOML table that remembers which keys were read, so leftovers are errors.
+class Section {
+ public:
+  Section(const toml::table* t, std::string prefix) : table_(t), prefix_(std::move(prefix)) {}
+
+  [[nodiscard]] bool has(const std::string& k) const { return table_ && table_->contains(k); }
+  [[nodiscard]] std::string key(const std::string& k) const {
+    return prefix_.empty() ? k : prefix_ + "." + k;
+  }
+
+  const toml::node* get(const std::string& k) {
+    used_.insert(k);
+    return table_ ? table_->get(k) : nullptr;
+  }
+
+  double number(const std::string& k, double fallback) {
+    const toml::node* n = get(k);
+    if (!n) return fallback;
+    if (auto v = n->value<double>()) return *v;
+    throw SceneError(key(k), describe(*n), "must be a number");
+  }
+  double required_number(const std::string& k) {
+    if (!has(k)) throw SceneError(key(k), "(missing)", "is required (a number)");
+    return number(k, 0.0);
+  }
+  std::int64_t integer(const std::string& k, std::int64_t fallback) {
+    const toml::node* n = get(k);
+    if (!n) return fallback;
+    if (auto v = n->value_exact<std::int64_t>()) return *v;
+    throw SceneError(key(k), describe(*n), "must be an integer");
+  }
+  std::string string(const std::string& k, const std::string& fallback,
+                     const std::vector<std::string>& allowed = {}) {
+    const toml::node* n = get(k);
+    if (!n) return fallback;
+    auto v = n->value_exact<std::string>();
+    if (!v) throw SceneError(key(k), describe(*n), "must be a string");
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), *v) == allowed.end()) {
+      std::string a = "allowed values:";
+      for (const auto& x : allowed) a += " \"" + x + "\"";
+      throw SceneError(key(k), '"' + *v + '"', a);
+    }
+    return *v;
+  }
+  /// A dimensional value "<number> <unit>", converted to SI. Bare numbers are errors, except 0.
+  double quantity(const std::string& k, const std::string& dimension, double fallback) {
+    const toml::node* n = get(k);
+    if (!n) return fallback;
+    if (auto v = n->value_exact<std::string>()) return parse_quantity(key(k), *v, dimension);
+    if (auto v = n->value<double>(); v && *v == 0.0) return 0.0;
+    std::string units;
+    for (const auto& [u, f] : unit_table().at(dimension)) units += " \"" + u + "\"";
+    throw SceneError(key(k), describe(*n),
+                     "needs a unit, e.g. \"" + describe(*n) + " " +
+                         unit_table().at(dimension).begin()->first + "\" (" + dimension +
+                         " units:" + units + ")");
+  }
+  std::vector<std::string> strings(const std::string& k, std::vector<std::string> fallback) {
+    const toml::node* n = get(k);
+    if (!n) return fallback;
+    const toml::array* a = n->as_array();
+    if (!a) throw SceneError(key(k), describe(*n), "must be an array of strings");
+    std::vector<std::string> out;
+    for (const auto& e : *a) {
+      auto s = e.value_exact<std::string>();
+      if (!s) throw SceneError(key(k), describe(*n), "must be an array of strings");
+      out.push_back(*s);
+    }
+    return out;
+  }
+  std::array<double, 3> triple(const std::string& k, std::array<double, 3> fallback) {
+    const toml::node* n = get(k);
+    if (!n) return fallback;
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) throw SceneError(key(k), describe(*n), "must be [x, y, z] numbers");
+    std::array<double, 3> out{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      auto v = (*a)[i].value<double>();
+      if (!v) throw SceneError(key(k), describe(*n), "must be [x, y, z] numbers");
+      out[i] = *v;
+    }
+    return out;
+  }
+  Section sub(const std::string& k) {
+    const toml::node* n = get(k);
+    if (n && !n->is_table()) throw SceneError(key(k), describe(*n), "must be a table [" + key(k) + "]");
+    return Section(n ? n->as_table() : nullptr, key(k));
+  }
+  /// Throws on the first key that was never read.
+  void finish() const {
+    if (!table_) return;
+    for (const auto& [k, v] : *table_) {
+      const std::string name(k.str());
+      if (!used_.count(name)) {
+        std::string allowed = "unknown key; known keys here:";
+        for (const auto& u : used_) allowed += " " + u;
+        throw SceneError(key(name), describe(v), allowed);
+      }
+    }
+  }
+
+ private:
+  const toml::table* table_;
+  std::string prefix_;
+  std::set<std::string> used_;
+};
+
+void apply_override(toml::table& root, const Override& ov) {
+  const auto& [path, text] = ov;
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  if (parts.empty() || path.empty()) throw SceneError(path, text, "--set needs key=value");
+  toml::table* t = &root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    toml::node* n = t->get(parts[i]);
+    if (!n) {
+      t->insert_or_assign(parts[i], toml::table{});
+      n = t->get(parts[i]);
+    }
+    if (!n->is_table()) throw SceneError(path, text, "'" + parts[i] + "' is not a table");
+    t = n->as_table();
+  }
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{};
+    parsed.insert_or_assign("v", text);
+  }
+  t->insert_or_assign(parts.back(), *parsed.get("v"));
+}
+
+core::Scene convert(const toml::table& root) {
+  core::Scene s;
+  Section top(&root, "");
+  s.version = static_cast<int>(top.integer("version", -1));
+  if (s.version != core::kSceneSchemaVersion)
+    throw SceneError("version", std::to_string(s.version),
+                     "scene files must start with version = " +
+                         std::to_string(core::kSceneSchemaVersion));
+  s.name = top.string("name", "");
+  const std::string engine = top.string("engine", "edmd", {"edmd", "dem"});
+  s.engine = engine == "dem" ? core::EngineKind::kDem : core::EngineKind::kEdmd;
+  const std::int64_t seed = top.integer("seed", 1);
+  if (seed < 0) throw SceneError("seed", std::to_string(seed), "must be >= 0");
+  s.seed = static_cast<std::uint64_t>(seed);
+
+  // [particles]
+  Section p = top.sub("particles");
+  s.particles.count = p.integer("count", 0);
+  if (s.particles.count <= 0)
+    throw SceneError("particles.count", std::to_string(s.particles.count),
+                     "is required, an integer >= 2");
+  s.particles.diameter = p.quantity("diameter", "length", 0.0);
+  if (!p.has("diameter")) throw SceneError("particles.diameter", "(missing)", "is required, e.g. \"4.8 mm\"");
+  if (p.has("density") == p.has("mass"))
+    throw SceneError("particles.density", "(missing)", "give exactly one of density or mass");
+  const double sig = s.particles.diameter;
+  if (p.has("density")) {
+    s.particles.density = p.quantity("density", "density", 0.0);
+    s.particles.mass = s.particles.density * core::kPi * sig * sig * sig / 6.0;
+  } else {
+    s.particles.mass = p.quantity("mass", "mass", 0.0);
+    s.particles.density = s.particles.mass * 6.0 / (core::kPi * sig * sig * sig);
+  }
+  s.particles.kappa = p.number("kappa", 0.4);
+  s.particles.solid_fraction = p.required_number("solid_fraction");
+  s.particles.box_aspect = p.triple("box_aspect", {1.0, 1.0, 1.0});
+  s.particles.species = p.strings("species", {"light", "dark"});
+  p.finish();
+
+  // [collision]
+  Section c = top.sub("collision");
+  const std::string model = c.string("restitution", "constant", {"constant", "impact_velocity"});
+  if (model == "constant") {
+    s.restitution = core::ConstantRestitution{c.number("e", 1.0)};
+  } else {
+    s.restitution = core::ImpactVelocityRestitution{c.required_number("e0"),
+                                                    c.quantity("V0", "velocity", 0.5)};
+  }
+  const std::string tang = c.string("tangential", "smooth", {"smooth", "rough"});
+  if (tang == "rough") {
+    s.tangential = core::RoughWalton{c.required_number("mu"), c.required_number("beta0")};
+  }
+  s.collapse.tc = c.quantity("tc", "time", 0.0);
+  c.finish();
+
+  // [boundary]
+  Section b = top.sub("boundary");
+  const std::string btype = b.string("type", "lees_edwards", {"lees_edwards", "periodic"});
+  if (btype == "lees_edwards") {
+    s.boundary = core::LeesEdwards{b.quantity("shear_rate", "rate", 0.0)};
+  } else {
+    s.boundary = core::Periodic{};
+  }
+  b.finish();
+  const double gamma_dot = s.shear_rate();
+  // Dimensionless strain t* = gamma_dot t is accepted wherever a duration is.
+  auto duration = [&](Section& sec, const std::string& k) -> double {
+    const std::string ks = k + "_strain";
+    if (sec.has(k) && sec.has(ks))
+      throw SceneError(sec.key(k), "(both)", "give either " + k + " or " + ks + ", not both");
+    if (sec.has(ks)) {
+      const double strain = sec.number(ks, 0.0);
+      if (gamma_dot <= 0.0 && strain != 0.0)
+        throw SceneError(sec.key(ks), std::to_string(strain), "needs a Lees-Edwards shear rate");
+      return gamma_dot > 0.0 ? strain / gamma_dot : 0.0;
+    }
+    return sec.quantity(k, "time", 0.0);
+  };
+
+  // [initial]
+  Section in = top.sub("initial");
+  const std::string place = in.string("placement", "fcc_melt", {"fcc_melt", "random"});
+  s.initial.placement = place == "random" ? core::Placement::kRandom : core::Placement::kFccMelt;
+  s.initial.melt_collisions_per_particle = in.number("melt_collisions_per_particle", 20.0);
+  const std::string vel = in.string("velocity", gamma_dot > 0.0 ? "paper_shear" : "maxwell",
+                                    {"paper_shear", "maxwell"});
+  s.initial.velocity =
+      vel == "maxwell" ? core::VelocityInit::kMaxwell : core::VelocityInit::kPaperShear;
+  s.initial.noise = in.number("noise", 0.08);
+  s.initial.temperature = in.quantity("temperature", "specific_energy", 0.0);
+  const std::string col = in.string("colouring", "halves", {"halves", "single"});
+  s.initial.colouring = col == "single" ? core::Colouring::kSingle : core::Colouring::kHalves;
+  in.finish();
+
+  // [run]
+  Section r = top.sub("run");
+  s.run.duration = duration(r, "duration");
+  s.run.equilibration = duration(r, "equilibration");
+  s.run.max_events = r.integer("max_events", 0);
+  s.run.collisions_per_particle = r.number("collisions_per_particle", 0.0);
+  r.finish();
+
+  // [output]
+  Section o = top.sub("output");
+  s.output.sample_interval = duration(o, "sample_interval");
+  s.output.snapshot_interval = duration(o, "snapshot_interval");
+  s.output.checkpoint_interval = duration(o, "checkpoint_interval");
+  s.output.progress_interval_s = o.quantity("progress_interval", "time", 2.0);
+  s.output.block_count = static_cast<int>(o.integer("blocks", 20));
+  o.finish();
+
+  // [dem]
+  Section d = top.sub("dem");
+  auto& dp = s.dem;
+  dp.normal_model = d.string("normal_model", dp.normal_model, {"linear", "hertz"});
+  dp.tangential_model =
+      d.string("tangential_model", dp.tangential_model, {"none", "viscous_coulomb", "eq20", "mindlin"});
+  dp.integrator = d.string("integrator", dp.integrator, {"verlet", "dopri5"});
+  dp.kn = d.quantity("kn", "stiffness", dp.kn);
+  dp.gamma_n = d.quantity("gamma_n", "rate", dp.gamma_n);
+  dp.gamma_s = d.quantity("gamma_s", "rate", dp.gamma_s);
+  dp.hertz_kn = d.quantity("hertz_kn", "hertz_stiffness", dp.hertz_kn);
+  dp.mu = d.number("mu", dp.mu);
+  dp.dt = d.quantity("dt", "time", dp.dt);
+  dp.rtol = d.number("rtol", dp.rtol);
+  dp.atol = d.number("atol", dp.atol);
+  dp.skin = d.number("skin", dp.skin);
+  dp.threads = static_cast<int>(d.integer("threads", dp.threads));
+  d.finish();
+
+  top.finish();
+  return s;
+}
+
+}  // namespace
+
+double parse_quantity(const std::string& key, const std::string& text, const std::string& dimension) {
+  const auto& table = unit_table().at(dimension);
+  std::istringstream in(text);
+  double value = 0.0;
+  std::string unit, rest;
+  if (!(in >> value)) throw SceneError(key, '"' + text + '"', "expected \"<number> <unit>\"");
+  in >> unit;
+  in >> rest;
+  std::string units;
+  for (const auto& [u, f] : table) units += " \"" + u + "\"";
+  if (unit.empty() || !rest.empty())
+    throw SceneError(key, '"' + text + '"', "needs exactly one " + dimension + " unit:" + units);
+  auto it = table.find(unit);
+  if (it == table.end())
+    throw SceneError(key, '"' + text + '"', "unit '" + unit + "' is not a " + dimension + " unit:" + units);
+  if (!std::isfinite(value)) throw SceneError(key, '"' + text + '"', "must be finite");
+  return value * it->second;
+}
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SceneError(text, "", "--set expects key=value, e.g. particles.solid_fraction=0.3");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+core::Scene parse_scene(const std::string& toml_text, const std::vector<Override>& overrides,
+                        const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream m;
+    m << origin << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+      << e.description();
+    throw std::runtime_error(m.str());
+  }
+  for (const auto& ov : overrides) apply_override(root, ov);
+  core::Scene s = convert(root);
+  std::ostringstream text;
+  text << root;
+  s.source_text = text.str();
+  core::validate(s);
+  return s;
+}
+
+core::Scene load_scene(const std::string& path, const std::vector<Override>& overrides) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot open scene file '" + path + "'");
+  std::stringstream buf;
+  buf << f.rdbuf();
+  return parse_scene(buf.str(), overrides, path);
+}
+
+}  // namespace granular::io

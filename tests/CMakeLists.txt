@@ -1,0 +1,17 @@
+include(GoogleTest)
+# granular_add_test(<name> SOURCES ... LIBS ... LABELS ...)
+# Labels: unit | regression | validation | slow. The default test preset excludes `slow`.
+function(granular_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main granular_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(edmd)
+add_subdirectory(dem)
+add_subdirectory(io)
+add_subdirectory(theory)
+add_subdirectory(compare)
