@@ -108,7 +108,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     engine->restore(ck.state, ck.extra);
     std::map<std::string, std::vector<double>> series;
     for (auto& [k, v] : ck.accumulators)
-      if (k.rfind("basic/", 0) == 0) series[k.substr(6)] = v;
+      if (k.rfind("basic.", 0) == 0) series[k.substr(6)] = v;
     basic.restore(std::move(series), ck.state.time);
     sample_index = std::llround(ck.state.time / dt_sample);
   } else {
@@ -139,7 +139,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     ck.engine = engine->name();
     ck.scene_toml = scene.source_text;
     ck.code_version = opt.code_version;
-    for (const auto& [k, v] : basic.series()) ck.accumulators["basic/" + k] = v;
+    for (const auto& [k, v] : basic.series()) ck.accumulators["basic." + k] = v;
     io::write_checkpoint(ck_path, ck);
   };
 

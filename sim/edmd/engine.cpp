@@ -272,54 +272,147 @@ class EdmdEngine final : public core::Engine {
   }
 
   // ---- prediction -----------------------------------------------------------------------
-  /// Full re-prediction of particle i at time now_: earliest collision against all particles in
-  /// the 27 neighbour cells (strip cells across the sliding face) and the next transit.
-  void predict(std::size_t i) {
-    PendingEvent& ev = events_[i];
-    ev = PendingEvent{};
-    const Vec3 xi = position(i, now_);
-    const Vec3 vi = body_[i].v;
-    const double d = offset(now_);
-    const Int3 c = cell_[i];
-    double best = kNever;
+  /// Best collision found so far by a scan.
+  struct Candidate {
+    double t = kNever;  ///< absolute time
     std::int32_t partner = -1;
-    for (int dz = -1; dz <= 1; ++dz) {
-      std::int32_t cz = c[2] + dz;
-      const bool across = (cz < 0 || cz >= nc_[2]);
-      cz = (cz + nc_[2]) % nc_[2];
-      const std::int32_t xbase = (across && strip_[i] >= 0) ? strip_[i] : c[0];
-      for (int dy = -1; dy <= 1; ++dy) {
-        const std::int32_t cy = (c[1] + dy + nc_[1]) % nc_[1];
-        for (int dx = -1; dx <= 1; ++dx) {
-          const std::int32_t cx = (xbase + dx + nc_[0]) % nc_[0];
-          std::int32_t j = head_[(static_cast<std::size_t>(cz) * nc_[1] + cy) * nc_[0] + cx];
-          while (j >= 0) {
-            if (static_cast<std::size_t>(j) != i) {
-              const Body& bj = body_[j];
-              Vec3 dr = bj.x + bj.v * (now_ - bj.t) - xi;
-              Vec3 dv = bj.v - vi;
-              min_image(dr, dv, d);
-              const double t = quadratic_contact_time(dr, dv, 1.0);
-              if (now_ + t < best) {
-                best = now_ + t;
-                partner = j;
-              }
+  };
+
+  /// Tests particle i (at xi, vi, time now_) against every particle of cell (cx, cy, cz) of the
+  /// neighbour offset (dx, dy, dz) relative to i's cell; the image shift of that cell (periodic
+  /// wrap, Lees-Edwards offset and velocity jump) is the same for all its particles, because a
+  /// particle's stored position is wrapped exactly when its cell index wraps.
+  [[gnu::always_inline]] inline void scan_cell(std::size_t i, const Vec3& xi, const Vec3& vi, int dx, int dy, int dz,
+                 Candidate& best) const {
+    const Int3& c = cell_[i];
+    Vec3 shift = Vec3::Zero();
+    double shift_vx = 0.0;
+    std::int32_t cz = c[2] + dz;
+    bool across = false;
+    if (cz < 0 || cz >= nc_[2]) {
+      const double w = cz < 0 ? -1.0 : 1.0;  // image below / above the box
+      cz = cz < 0 ? nc_[2] - 1 : 0;
+      shift[2] = w * box_.length[2];
+      if (strip_[i] >= 0) {
+        across = true;
+        shift[0] = w * offset_now_;
+        shift_vx = w * phys_.shear_rate * box_.length[2];
+      }
+    }
+    std::int32_t cy = c[1] + dy;
+    if (cy < 0) {
+      cy += nc_[1];
+      shift[1] = -box_.length[1];
+    } else if (cy >= nc_[1]) {
+      cy -= nc_[1];
+      shift[1] = box_.length[1];
+    }
+    std::int32_t cx = (across ? strip_[i] : c[0]) + dx;
+    if (cx < 0) {
+      cx += nc_[0];
+      if (!across) shift[0] = -box_.length[0];
+    } else if (cx >= nc_[0]) {
+      cx -= nc_[0];
+      if (!across) shift[0] = box_.length[0];
+    }
+    if (across) {
+      // The strip frame is defined modulo Lx: pick the x image of the whole cell that faces i.
+      const double lx = box_.length[0];
+      const double centre = -0.5 * lx + (cx + 0.5) * cw_[0] + shift[0] - xi[0];
+      shift[0] -= lx * std::nearbyint(centre * inv_len_[0]);
+    }
+    const Vec3 base = shift - xi;
+    std::int32_t j = head_[(static_cast<std::size_t>(cz) * nc_[1] + cy) * nc_[0] + cx];
+    while (j >= 0) {
+      const Body& bj = body_[j];
+      if (static_cast<std::size_t>(j) != i) {
+        const Vec3 dr = bj.x + bj.v * (now_ - bj.t) + base;
+        Vec3 dv = bj.v - vi;
+        dv[0] += shift_vx;
+        // Inline quadratic_contact_time with a cheap pre-test: since sqrt(disc) <= |b|, the
+        // contact time is at least c / (2|b|); pairs that cannot beat the best candidate skip
+        // the square root and the division. Same arithmetic as quadratic_contact_time otherwise.
+        const double b = dr.dot(dv);
+        if (b < 0.0) {
+          const double c = dr.squaredNorm() - 1.0;
+          if (c <= 0.0) {
+            if (now_ < best.t) {
+              best.t = now_;
+              best.partner = j;
             }
-            j = bj_next(j);
+          } else if (c < -2.0 * b * (best.t - now_)) {
+            const double t = now_ + quadratic_contact_time(dr, dv, 1.0);
+            if (t < best.t) {
+              best.t = t;
+              best.partner = j;
+            }
           }
         }
       }
+      j = bj.next;
     }
-    if (partner >= 0) {
-      ev.t_coll = best;
-      ev.partner = partner;
-      ev.partner_count = body_[partner].ncoll;
+  }
+
+  /// Full re-prediction of particle i at time now_: earliest collision against all particles in
+  /// the 27 neighbour cells (strip cells across the sliding face) and the next transit.
+  void predict(std::size_t i) {
+    offset_now_ = offset(now_);
+    const Vec3 xi = position(i, now_);
+    const Vec3 vi = body_[i].v;
+    Candidate best;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) scan_cell(i, xi, vi, dx, dy, dz, best);
+    finish_prediction(i, xi, best);
+  }
+
+  /// Re-prediction after a transit that only made new cells adjacent (velocity unchanged): the
+  /// pending collision, if still valid, remains the earliest against the old neighbours (pairs
+  /// predicted later by those neighbours are held in their own entries), so only the new face
+  /// of 9 cells (x, y transit) or the new strip column (strip transit) is scanned.
+  void predict_face(std::size_t i, int d, int dir) {
+    const PendingEvent& old = events_[i];
+    if (old.partner >= 0 && body_[old.partner].ncoll != old.partner_count) {
+      predict(i);
+      return;
+    }
+    offset_now_ = offset(now_);
+    const Vec3 xi = position(i, now_);
+    const Vec3 vi = body_[i].v;
+    Candidate best;
+    if (old.partner >= 0) {
+      best.t = old.t_coll;
+      best.partner = old.partner;
+    }
+    if (d == 3) {  // strip transit: the across layer's column strip + dir
+      const int dz = cell_[i][2] == nc_[2] - 1 ? 1 : -1;
+      for (int dy = -1; dy <= 1; ++dy) scan_cell(i, xi, vi, dir, dy, dz, best);
+    } else {
+      for (int a = -1; a <= 1; ++a)
+        for (int b = -1; b <= 1; ++b) {
+          if (d == 0) {
+            // Across-LE cells are indexed by the strip, which an x transit does not change.
+            const bool across = strip_[i] >= 0 && ((cell_[i][2] + b) < 0 || (cell_[i][2] + b) >= nc_[2]);
+            if (!across) scan_cell(i, xi, vi, dir, a, b, best);
+          } else {
+            scan_cell(i, xi, vi, a, dir, b, best);
+          }
+        }
+    }
+    finish_prediction(i, xi, best);
+  }
+
+  void finish_prediction(std::size_t i, const Vec3& xi, const Candidate& best) {
+    PendingEvent& ev = events_[i];
+    ev = PendingEvent{};
+    if (best.partner >= 0) {
+      ev.t_coll = best.t;
+      ev.partner = best.partner;
+      ev.partner_count = body_[best.partner].ncoll;
     }
     next_transit(i, xi, ev);
     queue_.update(i, std::min(ev.t_coll, ev.t_transit));
   }
-
-  [[nodiscard]] std::int32_t bj_next(std::int32_t j) const { return body_[j].next; }
 
   void next_transit(std::size_t i, const Vec3& xi, PendingEvent& ev) const {
     const Vec3& v = body_[i].v;
@@ -462,8 +555,9 @@ class EdmdEngine final : public core::Engine {
     sync(i);
     ++counters_.cell_crossings;
     if (kind == kStripUp || kind == kStripDown) {
-      strip_[i] = (strip_[i] + (kind == kStripUp ? 1 : -1) + nc_[0]) % nc_[0];
-      predict(i);
+      const int dir = kind == kStripUp ? 1 : -1;
+      strip_[i] = (strip_[i] + dir + nc_[0]) % nc_[0];
+      predict_face(i, 3, dir);
       return;
     }
     const int d = kind / 2;
@@ -491,8 +585,12 @@ class EdmdEngine final : public core::Engine {
     }
     cell_[i] = c;
     insert(i);
-    if (d == kGradient) strip_[i] = compute_strip(i);
-    predict(i);
+    if (d == kGradient) {
+      strip_[i] = compute_strip(i);
+      predict(i);
+    } else {
+      predict_face(i, d, dir);
+    }
   }
 
   Physics phys_;
@@ -502,6 +600,7 @@ class EdmdEngine final : public core::Engine {
   Vec3 inv_len_ = Vec3::Ones();
   double time_ = 0.0;
   double now_ = 0.0;
+  double offset_now_ = 0.0;  ///< LE offset at now_, set by predict()
   double last_event_time_ = -kNever;
   std::int64_t stalled_ = 0;
   std::vector<Body> body_;

@@ -39,7 +39,7 @@ std::string describe(const toml::node& n) {
   if (n.is_string()) {
     s << '"' << n.as_string()->get() << '"';
   } else {
-    s << n;
+    n.visit([&](const auto& v) { s << v; });
   }
   return s.str();
 }
