@@ -1,0 +1,317 @@
+/// @file checkpoint.cpp
+#include "sim/io/checkpoint.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <filesystem>
+#include <span>
+#include <system_error>
+#include <utility>
+
+#include "sim/io/hdf5.hpp"
+
+namespace granular::io {
+namespace {
+
+constexpr const char* kFormatName = "granular-checkpoint";
+
+/// The counters, by name, in file order (one table instead of seven copies of the same code).
+constexpr std::array<std::pair<const char*, std::int64_t core::EngineCounters::*>, 7> kCounters = {{
+    {"events", &core::EngineCounters::events},
+    {"collisions", &core::EngineCounters::collisions},
+    {"cell_crossings", &core::EngineCounters::cell_crossings},
+    {"invalid_events", &core::EngineCounters::invalid_events},
+    {"regularised", &core::EngineCounters::regularised},
+    {"steps", &core::EngineCounters::steps},
+    {"force_evaluations", &core::EngineCounters::force_evaluations},
+}};
+
+std::vector<double> flatten(const std::vector<core::Vec3>& v) {
+  std::vector<double> out(3 * v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    for (int d = 0; d < 3; ++d) out[3 * i + static_cast<std::size_t>(d)] = v[i][d];
+  }
+  return out;
+}
+
+std::vector<std::int32_t> flatten(const std::vector<core::Int3>& v) {
+  std::vector<std::int32_t> out(3 * v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    for (int d = 0; d < 3; ++d) out[3 * i + static_cast<std::size_t>(d)] = v[i][d];
+  }
+  return out;
+}
+
+void check_name(const std::string& kind, const std::string& name) {
+  if (name.empty() || name == "." || name.find('/') != std::string::npos) {
+    throw std::invalid_argument("checkpoint " + kind + " name '" + name +
+                                "' must be non-empty, not '.', and contain no '/'");
+  }
+}
+
+void check_state(const core::ParticleState& s) {
+  const std::size_t n = s.size();
+  const auto bad = [&](const std::string& field, std::size_t got) {
+    throw std::invalid_argument("checkpoint state: '" + field + "' has " + std::to_string(got) +
+                                " entries for " + std::to_string(n) + " particles");
+  };
+  if (s.v.size() != n) bad("v", s.v.size());
+  if (s.image.size() != n) bad("image", s.image.size());
+  if (s.species.size() != n) bad("species", s.species.size());
+  if (!s.omega.empty() && s.omega.size() != n) bad("omega", s.omega.size());
+  if (!s.le_shift_x.empty() && s.le_shift_x.size() != n) bad("le_shift_x", s.le_shift_x.size());
+}
+
+/// fsync of a file or directory; a failure is an I/O error worth reporting.
+void sync_path(const std::string& path, bool directory) {
+  const int fd = ::open(path.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
+  if (fd < 0) {
+    throw std::system_error(errno, std::generic_category(), "cannot open '" + path + "' to sync");
+  }
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) throw std::system_error(err, std::generic_category(), "fsync '" + path + "'");
+}
+
+void write_file(const std::string& path, const CheckpointData& data) {
+  const core::ParticleState& s = data.state;
+  const std::uint64_t n = s.size();
+  h5::File file = h5::File::create(path);
+  file.set_attr("format", kFormatName);
+  file.set_attr("format_version", kCheckpointFormatVersion);
+
+  const h5::Group meta = file.create_group("meta");
+  meta.set_attr("engine", data.engine);
+  meta.set_attr("code_version", data.code_version);
+  meta.write_string_dataset("scene_toml", data.scene_toml);
+  meta.write_string_dataset("rng_state", data.rng_state);
+
+  const h5::Group state = file.create_group("state");
+  state.set_attr("time", s.time);
+  state.set_attr("shear_rate", s.box.shear_rate);
+  state.set_attr("le_offset", s.box.le_offset);
+  const std::array<double, 3> box = {s.box.length[0], s.box.length[1], s.box.length[2]};
+  state.write_dataset("box_length", std::span<const double>(box));
+  state.write_dataset("x", std::span<const double>(flatten(s.x)), {n, 3});
+  state.write_dataset("v", std::span<const double>(flatten(s.v)), {n, 3});
+  state.write_dataset("omega", std::span<const double>(flatten(s.omega)), {s.omega.size(), 3});
+  state.write_dataset("image", std::span<const std::int32_t>(flatten(s.image)), {n, 3});
+  state.write_dataset("le_shift_x", std::span<const double>(s.le_shift_x));
+  state.write_dataset("species", std::span<const std::uint8_t>(s.species));
+
+  const h5::Group counters = file.create_group("counters");
+  for (const auto& [name, member] : kCounters) counters.set_attr(name, data.counters.*member);
+
+  const h5::Group real = file.create_group("restart_extra/real");
+  for (const auto& [name, values] : data.extra.real) {
+    real.write_dataset(name, std::span<const double>(values));
+  }
+  const h5::Group integer = file.create_group("restart_extra/integer");
+  for (const auto& [name, values] : data.extra.integer) {
+    integer.write_dataset(name, std::span<const std::int64_t>(values));
+  }
+  const h5::Group acc = file.create_group("accumulators");
+  for (const auto& [name, values] : data.accumulators) {
+    acc.write_dataset(name, std::span<const double>(values));
+  }
+  file.flush();
+  file.close();
+}
+
+/// Typed access to the fields of one open checkpoint; every failure names path and field.
+class Reader {
+ public:
+  Reader(std::string path, const h5::File& file) : path_(std::move(path)), file_(file) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& what) const {
+    throw CheckpointError(path_, field, what);
+  }
+
+  [[nodiscard]] h5::Group group(const std::string& field) const {
+    if (!file_.is_group(field)) fail(field, "missing group");
+    return file_.open_group(field);
+  }
+
+  template <typename F>
+  auto guarded(const std::string& field, F&& f) const {
+    try {
+      return f();
+    } catch (const h5::Hdf5Error& e) {
+      fail(field, e.what());
+    }
+  }
+
+  [[nodiscard]] std::string attr_string(const h5::Object& obj, const std::string& where,
+                                        const std::string& name) const {
+    const std::string field = where + "@" + name;
+    if (!obj.has_attr(name)) fail(field, "missing attribute");
+    return guarded(field, [&] { return obj.attr_string(name); });
+  }
+
+  [[nodiscard]] double attr_double(const h5::Object& obj, const std::string& where,
+                                   const std::string& name) const {
+    const std::string field = where + "@" + name;
+    if (!obj.has_attr(name)) fail(field, "missing attribute");
+    return guarded(field, [&] { return obj.attr_double(name); });
+  }
+
+  [[nodiscard]] std::int64_t attr_int64(const h5::Object& obj, const std::string& where,
+                                        const std::string& name) const {
+    const std::string field = where + "@" + name;
+    if (!obj.has_attr(name)) fail(field, "missing attribute");
+    return guarded(field, [&] { return obj.attr_int64(name); });
+  }
+
+  [[nodiscard]] std::string string_dataset(const std::string& field) const {
+    if (!file_.is_dataset(field)) fail(field, "missing dataset");
+    return guarded(field, [&] { return file_.open_dataset(field).read_string(); });
+  }
+
+  /// Reads a dataset of element type `type` whose trailing dimensions are `trailing` (the first
+  /// dimension is free); returns the values and the first dimension.
+  template <typename T>
+  [[nodiscard]] std::pair<std::vector<T>, std::uint64_t> array(
+      const std::string& field, h5::DType type, const std::vector<std::uint64_t>& trailing) const {
+    if (!file_.is_dataset(field)) fail(field, "missing dataset");
+    return guarded(field, [&] {
+      const h5::Dataset d = file_.open_dataset(field);
+      if (d.dtype() != type) fail(field, "unexpected element type");
+      const auto shape = d.shape();
+      if (shape.size() != trailing.size() + 1 ||
+          !std::equal(trailing.begin(), trailing.end(), shape.begin() + 1)) {
+        fail(field, "unexpected shape (rank " + std::to_string(shape.size()) + ")");
+      }
+      return std::make_pair(d.read<T>(), shape.front());
+    });
+  }
+
+ private:
+  std::string path_;
+  const h5::File& file_;
+};
+
+std::vector<core::Vec3> to_vec3(const std::vector<double>& flat) {
+  std::vector<core::Vec3> out(flat.size() / 3);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
+  return out;
+}
+
+std::vector<core::Int3> to_int3(const std::vector<std::int32_t>& flat) {
+  std::vector<core::Int3> out(flat.size() / 3);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
+  return out;
+}
+
+template <typename T>
+std::map<std::string, std::vector<T>> read_named(const Reader& r, const std::string& where,
+                                                 h5::DType type) {
+  std::map<std::string, std::vector<T>> out;
+  const h5::Group g = r.group(where);
+  for (const auto& name : r.guarded(where, [&] { return g.members(); })) {
+    out.emplace(name, r.array<T>(where + "/" + name, type, {}).first);
+  }
+  return out;
+}
+
+}  // namespace
+
+void write_checkpoint(const std::string& path, const CheckpointData& data) {
+  check_state(data.state);
+  for (const auto& [name, v] : data.extra.real) check_name("restart_extra.real", name);
+  for (const auto& [name, v] : data.extra.integer) check_name("restart_extra.integer", name);
+  for (const auto& [name, v] : data.accumulators) check_name("accumulator", name);
+
+  const std::string tmp = path + ".tmp";
+  try {
+    write_file(tmp, data);
+    sync_path(tmp, false);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  try {
+    std::filesystem::rename(tmp, path);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
+  sync_path(parent.string(), true);
+}
+
+CheckpointData read_checkpoint(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw CheckpointError(path, "/", "no such file");
+  if (!h5::is_hdf5(path)) throw CheckpointError(path, "/", "not an HDF5 file");
+  h5::File file;
+  try {
+    file = h5::File::open(path);
+  } catch (const h5::Hdf5Error& e) {
+    throw CheckpointError(path, "/", e.what());
+  }
+  const Reader r(path, file);
+
+  if (r.attr_string(file, "/", "format") != kFormatName) {
+    r.fail("/@format", "not a granular checkpoint (expected '" + std::string(kFormatName) + "')");
+  }
+  const std::int64_t version = r.attr_int64(file, "/", "format_version");
+  if (version != kCheckpointFormatVersion) {
+    r.fail("/@format_version", "format version " + std::to_string(version) +
+                                   ", this build reads version " +
+                                   std::to_string(kCheckpointFormatVersion));
+  }
+
+  CheckpointData data;
+  const h5::Group meta = r.group("/meta");
+  data.engine = r.attr_string(meta, "/meta", "engine");
+  data.code_version = r.attr_string(meta, "/meta", "code_version");
+  data.scene_toml = r.string_dataset("/meta/scene_toml");
+  data.rng_state = r.string_dataset("/meta/rng_state");
+
+  const h5::Group state = r.group("/state");
+  core::ParticleState& s = data.state;
+  s.time = r.attr_double(state, "/state", "time");
+  s.box.shear_rate = r.attr_double(state, "/state", "shear_rate");
+  s.box.le_offset = r.attr_double(state, "/state", "le_offset");
+  const auto [box, box_n] = r.array<double>("/state/box_length", h5::DType::kFloat64, {});
+  if (box_n != 3) r.fail("/state/box_length", "expected 3 values");
+  s.box.length = {box[0], box[1], box[2]};
+  auto [x, n] = r.array<double>("/state/x", h5::DType::kFloat64, {3});
+  s.x = to_vec3(x);
+  const auto [v, nv] = r.array<double>("/state/v", h5::DType::kFloat64, {3});
+  if (nv != n) r.fail("/state/v", "length differs from /state/x");
+  s.v = to_vec3(v);
+  const auto [omega, nw] = r.array<double>("/state/omega", h5::DType::kFloat64, {3});
+  if (nw != 0 && nw != n) r.fail("/state/omega", "length is neither 0 nor that of /state/x");
+  s.omega = to_vec3(omega);
+  const auto [image, ni] = r.array<std::int32_t>("/state/image", h5::DType::kInt32, {3});
+  if (ni != n) r.fail("/state/image", "length differs from /state/x");
+  s.image = to_int3(image);
+  auto [shift, nshift] = r.array<double>("/state/le_shift_x", h5::DType::kFloat64, {});
+  if (nshift != 0 && nshift != n) {
+    r.fail("/state/le_shift_x", "length is neither 0 nor that of /state/x");
+  }
+  s.le_shift_x = std::move(shift);
+  auto [species, nspecies] = r.array<std::uint8_t>("/state/species", h5::DType::kUInt8, {});
+  if (nspecies != n) r.fail("/state/species", "length differs from /state/x");
+  s.species = std::move(species);
+
+  const h5::Group counters = r.group("/counters");
+  for (const auto& [name, member] : kCounters) {
+    data.counters.*member = r.attr_int64(counters, "/counters", name);
+  }
+
+  data.extra.real = read_named<double>(r, "/restart_extra/real", h5::DType::kFloat64);
+  data.extra.integer = read_named<std::int64_t>(r, "/restart_extra/integer", h5::DType::kInt64);
+  data.accumulators = read_named<double>(r, "/accumulators", h5::DType::kFloat64);
+  return data;
+}
+
+}  // namespace granular::io

@@ -1,0 +1,278 @@
+/// @file h5md_writer.cpp
+#include "sim/io/h5md_writer.hpp"
+
+#include <array>
+#include <charconv>
+#include <stdexcept>
+#include <system_error>
+
+namespace granular::io {
+namespace {
+
+constexpr std::array<std::int64_t, 2> kH5mdVersion = {1, 1};
+constexpr std::array<std::int64_t, 2> kUnitsModuleVersion = {1, 0};
+
+std::vector<double> flatten(const std::vector<core::Vec3>& v) {
+  std::vector<double> out(3 * v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    for (int d = 0; d < 3; ++d) out[3 * i + static_cast<std::size_t>(d)] = v[i][d];
+  }
+  return out;
+}
+
+std::vector<std::int32_t> flatten(const std::vector<core::Int3>& v) {
+  std::vector<std::int32_t> out(3 * v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    for (int d = 0; d < 3; ++d) out[3 * i + static_cast<std::size_t>(d)] = v[i][d];
+  }
+  return out;
+}
+
+std::vector<std::uint64_t> with_frames(std::vector<std::uint64_t> sample_shape) {
+  sample_shape.insert(sample_shape.begin(), 0);
+  return sample_shape;
+}
+
+}  // namespace
+
+std::string unit_string(double factor, const std::string& symbols) {
+  if (factor == 1.0) return symbols;
+  // Shortest decimal (non-exponent) form that reads back as the same double; the units module
+  // allows "an integer or a decimal fraction" as the numeric factor.
+  std::array<char, 512> buf{};
+  const auto res =
+      std::to_chars(buf.data(), buf.data() + buf.size(), factor, std::chars_format::fixed);
+  if (res.ec != std::errc()) throw std::invalid_argument("unit factor out of range");
+  return std::string(buf.data(), res.ptr) + " " + symbols;
+}
+
+H5mdWriter::H5mdWriter(const std::string& path, const H5mdHeader& header,
+                       const std::string& particle_group, const H5mdOptions& options)
+    : path_(path), units_(header.units), group_name_(particle_group), options_(options) {
+  if (group_name_.empty() || group_name_.find('/') != std::string::npos) {
+    throw std::invalid_argument("H5MD particle group name '" + group_name_ +
+                                "' must be non-empty and contain no '/'");
+  }
+  file_ = h5::File::create(path);
+
+  const h5::Group h5md = file_.create_group("h5md");
+  h5md.set_attr("version", std::span<const std::int64_t>(kH5mdVersion));
+  h5md.create_group("author").set_attr("name", header.author.empty() ? "unknown" : header.author);
+  const h5::Group creator = h5md.create_group("creator");
+  creator.set_attr("name", "granular");
+  creator.set_attr("version", header.code_version);
+  const h5::Group units_module = h5md.create_group("modules/units");
+  units_module.set_attr("version", std::span<const std::int64_t>(kUnitsModuleVersion));
+  units_module.set_attr_vlen("system", "SI");
+
+  const h5::Group params = file_.create_group("parameters");
+  params.set_attr("schema", "granular-h5md");
+  params.set_attr("schema_version", kH5mdSchemaVersion);
+  params.set_attr("engine", header.engine);
+  params.set_attr("code_version", header.code_version);
+  params.set_attr("seed", header.seed);
+  params.set_attr("particle_group", group_name_);
+  params.write_string_dataset("scene_toml", header.scene_toml);
+  const h5::Group units = params.create_group("units");
+  units.set_attr("length_m", header.units.length);
+  units.set_attr("mass_kg", header.units.mass);
+  units.set_attr("time_s", header.units.time);
+
+  particles_ = file_.create_group("particles/" + group_name_);
+  observables_ = file_.create_group("observables");
+  file_.flush();
+}
+
+H5mdWriter::~H5mdWriter() {
+  try {
+    flush();
+  } catch (const std::exception&) {  // NOLINT(bugprone-empty-catch): destructors must not throw
+  }
+}
+
+void H5mdWriter::flush() { file_.flush(); }
+
+void H5mdWriter::create_trajectory(const core::ParticleState& state) {
+  n_ = state.size();
+  has_spin_ = !state.omega.empty();
+  has_le_shift_ = !state.le_shift_x.empty();
+  const std::uint64_t n = n_;
+  const std::string base = "/particles/" + group_name_;
+  h5::DatasetOptions scalar_series;
+  scalar_series.extendible = true;
+  h5::DatasetOptions particle_series = scalar_series;
+  particle_series.deflate = options_.deflate;
+
+  const std::string length_unit = unit_string(units_.length, "m");
+  const std::string time_unit = unit_string(units_.time, "s");
+
+  // position owns step and time; every other per-frame element hard-links them.
+  const h5::Group position = particles_.create_group("position");
+  step_ = position.create_dataset("step", h5::DType::kInt64, {0}, scalar_series);
+  time_ = position.create_dataset("time", h5::DType::kFloat64, {0}, scalar_series);
+  time_.set_attr_vlen("unit", time_unit);
+  position_ = position.create_dataset("value", h5::DType::kFloat64, {0, n, 3}, particle_series);
+  position_.set_attr_vlen("unit", length_unit);
+
+  const auto element = [&](const std::string& name, h5::DType type,
+                           const std::vector<std::uint64_t>& sample_shape,
+                           const h5::DatasetOptions& opts) {
+    const h5::Group g = particles_.create_group(name);
+    g.hard_link(base + "/position/step", "step");
+    g.hard_link(base + "/position/time", "time");
+    return g.create_dataset("value", type, with_frames(sample_shape), opts);
+  };
+  velocity_ = element("velocity", h5::DType::kFloat64, {n, 3}, particle_series);
+  velocity_.set_attr_vlen("unit", unit_string(units_.length / units_.time, "m s-1"));
+  image_ = element("image", h5::DType::kInt32, {n, 3}, particle_series);
+  species_ = element("species", h5::DType::kUInt8, {n}, particle_series);
+  if (has_spin_) {
+    spin_ = element("spin", h5::DType::kFloat64, {n, 3}, particle_series);
+    spin_.set_attr_vlen("unit", unit_string(1.0 / units_.time, "s-1"));
+    spin_.set_attr("description", "angular velocity omega of each particle (non-standard)");
+  }
+  if (has_le_shift_) {
+    le_shift_ = element("le_shift_x", h5::DType::kFloat64, {n}, particle_series);
+    le_shift_.set_attr_vlen("unit", length_unit);
+    le_shift_.set_attr("description",
+                       "accumulated Lees-Edwards x shift from z wraps (non-standard); unwrapped "
+                       "position = position + edges * image + (le_shift_x, 0, 0)");
+  }
+
+  const h5::Group box = particles_.create_group("box");
+  box.set_attr("dimension", std::int64_t{3});
+  const std::array<std::string, 3> boundary = {"periodic", "periodic", "periodic"};
+  box.set_attr("boundary", std::span<const std::string>(boundary));
+  box.set_attr("shear_rate", state.box.shear_rate);
+  box.set_attr("shear_rate_description",
+               "imposed Lees-Edwards shear rate (non-standard): flow along x, gradient along z, "
+               "in units of 1/time");
+  edges_ = element("box/edges", h5::DType::kFloat64, {3}, scalar_series);
+  edges_.set_attr_vlen("unit", length_unit);
+  le_offset_ = element("box/lees_edwards_offset", h5::DType::kFloat64, {}, scalar_series);
+  le_offset_.set_attr_vlen("unit", length_unit);
+  le_offset_.set_attr("description",
+                      "Lees-Edwards image offset along x of the images across z = +-Lz/2, in "
+                      "[0, Lx) (non-standard)");
+  trajectory_created_ = true;
+}
+
+void H5mdWriter::write_frame(const core::Sample& sample) {
+  const core::ParticleState& s = sample.state;
+  const std::size_t n = s.size();
+  if (s.v.size() != n || s.image.size() != n || s.species.size() != n ||
+      (!s.omega.empty() && s.omega.size() != n) ||
+      (!s.le_shift_x.empty() && s.le_shift_x.size() != n)) {
+    throw std::invalid_argument("H5MD frame for '" + path_ +
+                                "': particle arrays of the state differ in length");
+  }
+  if (!trajectory_created_) create_trajectory(s);
+  if (n != n_ || s.omega.empty() == has_spin_ || s.le_shift_x.empty() == has_le_shift_) {
+    throw std::invalid_argument("H5MD frame for '" + path_ +
+                                "': particle count or optional arrays differ from the first "
+                                "frame");
+  }
+  if (frames_ > 0 && !(s.time > last_frame_time_)) {
+    throw std::invalid_argument("H5MD frame for '" + path_ + "': time " + std::to_string(s.time) +
+                                " does not follow the previous frame time " +
+                                std::to_string(last_frame_time_));
+  }
+  const std::int64_t step = frames_;
+  step_.append(std::span<const std::int64_t>(&step, 1));
+  time_.append(std::span<const double>(&s.time, 1));
+  position_.append(std::span<const double>(flatten(s.x)));
+  velocity_.append(std::span<const double>(flatten(s.v)));
+  image_.append(std::span<const std::int32_t>(flatten(s.image)));
+  species_.append(std::span<const std::uint8_t>(s.species));
+  if (has_spin_) spin_.append(std::span<const double>(flatten(s.omega)));
+  if (has_le_shift_) le_shift_.append(std::span<const double>(s.le_shift_x));
+  const std::array<double, 3> edges = {s.box.length[0], s.box.length[1], s.box.length[2]};
+  edges_.append(std::span<const double>(edges));
+  le_offset_.append(std::span<const double>(&s.box.le_offset, 1));
+  ++frames_;
+  last_frame_time_ = s.time;
+  file_.flush();
+}
+
+void H5mdWriter::on_finish(const core::Sample& sample) {
+  if (frames_ == 0 || sample.state.time != last_frame_time_) write_frame(sample);
+  flush();
+}
+
+H5mdWriter::Element& H5mdWriter::observable(const std::string& name,
+                                            const std::vector<std::uint64_t>& shape) {
+  auto it = observables_map_.find(name);
+  if (it != observables_map_.end()) {
+    if (it->second.shape != shape) {
+      throw std::invalid_argument("H5MD observable '" + name + "' in '" + path_ +
+                                  "': sample shape differs from the first sample");
+    }
+    return it->second;
+  }
+  if (name.empty() || name.front() == '/' || name.back() == '/') {
+    throw std::invalid_argument("H5MD observable name '" + name + "' is not a relative path");
+  }
+  Element e;
+  h5::DatasetOptions series;
+  series.extendible = true;
+  e.group = observables_.create_group(name);
+  e.step = e.group.create_dataset("step", h5::DType::kInt64, {0}, series);
+  e.time = e.group.create_dataset("time", h5::DType::kFloat64, {0}, series);
+  e.time.set_attr_vlen("unit", unit_string(units_.time, "s"));
+  e.value = e.group.create_dataset("value", h5::DType::kFloat64, with_frames(shape), series);
+  e.shape = shape;
+  return observables_map_.emplace(name, std::move(e)).first->second;
+}
+
+void H5mdWriter::write_observable(const std::string& name, std::int64_t step, double time,
+                                  std::span<const double> values,
+                                  const std::vector<std::uint64_t>& shape) {
+  std::uint64_t count = 1;
+  for (const auto d : shape) count *= d;
+  if (count != values.size() || count == 0) {
+    throw std::invalid_argument("H5MD observable '" + name + "': " + std::to_string(values.size()) +
+                                " values do not fill the sample shape");
+  }
+  Element& e = observable(name, shape);
+  if (e.samples > 0 && (step < e.last_step || time < e.last_time)) {
+    throw std::invalid_argument("H5MD observable '" + name + "': step/time " +
+                                std::to_string(step) + "/" + std::to_string(time) +
+                                " precede the previous sample");
+  }
+  e.step.append(std::span<const std::int64_t>(&step, 1));
+  e.time.append(std::span<const double>(&time, 1));
+  e.value.append(values);
+  e.last_step = step;
+  e.last_time = time;
+  ++e.samples;
+}
+
+void H5mdWriter::write_observable(const std::string& name, std::int64_t step, double time,
+                                  double value) {
+  write_observable(name, step, time, std::span<const double>(&value, 1), {});
+}
+
+void H5mdWriter::write_observable(const std::string& name, std::int64_t step, double time,
+                                  const core::Vec3& value) {
+  const std::array<double, 3> v = {value[0], value[1], value[2]};
+  write_observable(name, step, time, std::span<const double>(v), {3});
+}
+
+void H5mdWriter::write_observable(const std::string& name, std::int64_t step, double time,
+                                  const core::Mat3& value) {
+  std::array<double, 9> m{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m[static_cast<std::size_t>(3 * i + j)] = value(i, j);
+  }
+  write_observable(name, step, time, std::span<const double>(m), {3, 3});
+}
+
+void H5mdWriter::set_observable_unit(const std::string& name, const std::string& unit) {
+  const auto it = observables_map_.find(name);
+  if (it == observables_map_.end()) {
+    throw std::invalid_argument("H5MD observable '" + name + "' has no sample yet");
+  }
+  it->second.value.set_attr_vlen("unit", unit);
+}
+
+}  // namespace granular::io

@@ -1,0 +1,197 @@
+#pragma once
+/// @file hdf5.hpp
+/// Small RAII layer over the HDF5 C API (1.10). The header exposes no HDF5 type: handles are
+/// opaque int64 ids (hid_t is int64_t in HDF5 >= 1.10), so only sim/io/*.cpp include hdf5.h.
+///
+/// Scope: what the H5MD writer and the checkpoint need and nothing more. Files, groups and
+/// datasets; scalar and 1-D attributes (fixed-length strings, variable-length strings, double,
+/// int64, uint64); n-D datasets of double / int64 / int32 / uint8; extendible chunked datasets
+/// (first dimension unlimited) with append and optional deflate; hard links.
+///
+/// Errors: every failing HDF5 call throws Hdf5Error whose message names the operation, the object
+/// path and the innermost messages of the HDF5 error stack. HDF5's automatic error printing to
+/// stderr is switched off for the duration of each call into this layer and restored afterwards.
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace granular::io::h5 {
+
+/// Failure of an HDF5 operation (I/O error, missing object, wrong type or shape).
+class Hdf5Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Element types supported for datasets. The file type is the little-endian IEEE / two's
+/// complement type of the same width, so values round-trip bit for bit.
+enum class DType { kFloat64, kInt64, kInt32, kUInt8 };
+
+/// Owning, move-only wrapper of one HDF5 identifier. Closes it (H5Fclose, H5Gclose, ...) on
+/// destruction.
+class Handle {
+ public:
+  enum class Kind { kFile, kGroup, kDataset };
+  Handle() = default;
+  Handle(std::int64_t id, Kind kind) : id_(id), kind_(kind) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& other) noexcept;
+  Handle& operator=(Handle&& other) noexcept;
+  ~Handle();
+
+  [[nodiscard]] std::int64_t id() const { return id_; }
+  [[nodiscard]] bool valid() const { return id_ >= 0; }
+  /// Closes now; throws Hdf5Error if HDF5 reports a failure (the destructor swallows it).
+  void close();
+
+ private:
+  std::int64_t id_ = -1;
+  Kind kind_ = Kind::kGroup;
+};
+
+/// An object that carries attributes: a file (its root group), a group or a dataset.
+class Object {
+ public:
+  Object() = default;
+  Object(std::int64_t id, Handle::Kind kind) : handle_(id, kind) {}
+
+  [[nodiscard]] std::int64_t id() const { return handle_.id(); }
+  [[nodiscard]] bool valid() const { return handle_.valid(); }
+  /// Absolute path of the object inside its file ("/" for a file), for messages.
+  [[nodiscard]] std::string path() const;
+  /// Name of the file holding this object.
+  [[nodiscard]] std::string file_name() const;
+  void close() { handle_.close(); }
+
+  // ---- attributes (an existing attribute of the same name is replaced) ----
+  /// Scalar fixed-length string (size max(len, 1), NUL padded). Text up to the first NUL.
+  void set_attr(const std::string& name, const std::string& value) const;
+  void set_attr(const std::string& name, const char* value) const {
+    set_attr(name, std::string(value));
+  }
+  /// Scalar variable-length ASCII string (the H5MD units module asks for this form).
+  void set_attr_vlen(const std::string& name, const std::string& value) const;
+  void set_attr(const std::string& name, double value) const;
+  void set_attr(const std::string& name, std::int64_t value) const;
+  void set_attr(const std::string& name, std::uint64_t value) const;
+  /// 1-D attributes.
+  void set_attr(const std::string& name, std::span<const std::int64_t> values) const;
+  void set_attr(const std::string& name, std::span<const double> values) const;
+  void set_attr(const std::string& name, std::span<const std::string> values) const;
+
+  [[nodiscard]] bool has_attr(const std::string& name) const;
+  /// Reads a scalar string attribute, fixed-length or variable-length.
+  [[nodiscard]] std::string attr_string(const std::string& name) const;
+  [[nodiscard]] double attr_double(const std::string& name) const;
+  [[nodiscard]] std::int64_t attr_int64(const std::string& name) const;
+  [[nodiscard]] std::uint64_t attr_uint64(const std::string& name) const;
+  [[nodiscard]] std::vector<std::int64_t> attr_int64_array(const std::string& name) const;
+  [[nodiscard]] std::vector<double> attr_double_array(const std::string& name) const;
+  [[nodiscard]] std::vector<std::string> attr_string_array(const std::string& name) const;
+  /// Number of elements and rank of an attribute (rank 0 for scalars).
+  [[nodiscard]] std::vector<std::uint64_t> attr_shape(const std::string& name) const;
+
+ private:
+  Handle handle_;
+};
+
+/// Creation options of a dataset.
+struct DatasetOptions {
+  /// First dimension unlimited (the dataset grows with append). Requires chunking.
+  bool extendible = false;
+  /// Chunk shape. Empty: contiguous for fixed uncompressed datasets; otherwise whole rows of the
+  /// trailing dimensions, as many rows as fit in about 16 KiB (at least one).
+  std::vector<std::uint64_t> chunk;
+  /// Deflate (gzip) level 1..9; 0 = no compression. Lossless, so exactness is kept.
+  int deflate = 0;
+};
+
+class Dataset : public Object {
+ public:
+  Dataset() = default;
+  explicit Dataset(std::int64_t id) : Object(id, Handle::Kind::kDataset) {}
+
+  /// Current shape ({} for a scalar dataset).
+  [[nodiscard]] std::vector<std::uint64_t> shape() const;
+  /// Element type class of the stored data, as the closest DType (throws for other types).
+  [[nodiscard]] DType dtype() const;
+
+  /// Writes the whole dataset; data.size() must equal the product of shape().
+  template <typename T>
+  void write(std::span<const T> data) const;
+  /// Reads the whole dataset converted to T (exact when the stored type is T).
+  template <typename T>
+  [[nodiscard]] std::vector<T> read() const;
+  /// Extends an extendible dataset by data.size() / row_size rows along the first dimension and
+  /// writes them (row_size = product of the other dimensions; data.size() must be a multiple).
+  template <typename T>
+  void append(std::span<const T> data) const;
+  /// Reads one row (index along the first dimension).
+  template <typename T>
+  [[nodiscard]] std::vector<T> read_row(std::uint64_t row) const;
+  /// Reads a scalar or 1-element string dataset (fixed-length or variable-length).
+  [[nodiscard]] std::string read_string() const;
+};
+
+class Group : public Object {
+ public:
+  Group() = default;
+  Group(std::int64_t id, Handle::Kind kind) : Object(id, kind) {}
+
+  /// Creates a group (intermediate groups of a path "a/b/c" are created as needed).
+  [[nodiscard]] Group create_group(const std::string& name) const;
+  [[nodiscard]] Group open_group(const std::string& name) const;
+  /// Opens the group if it exists, else creates it.
+  [[nodiscard]] Group require_group(const std::string& name) const;
+  /// True when a link of that name (or relative path) exists and resolves to an object.
+  [[nodiscard]] bool exists(const std::string& name) const;
+  /// Names of the direct members (groups, datasets), in name order.
+  [[nodiscard]] std::vector<std::string> members() const;
+  [[nodiscard]] bool is_group(const std::string& name) const;
+  [[nodiscard]] bool is_dataset(const std::string& name) const;
+
+  [[nodiscard]] Dataset create_dataset(const std::string& name, DType type,
+                                       const std::vector<std::uint64_t>& shape,
+                                       const DatasetOptions& options = {}) const;
+  [[nodiscard]] Dataset open_dataset(const std::string& name) const;
+
+  /// Creates and writes a dataset in one call (shape {data.size()} when omitted).
+  template <typename T>
+  Dataset write_dataset(const std::string& name, std::span<const T> data,
+                        std::vector<std::uint64_t> shape = {},
+                        const DatasetOptions& options = {}) const;
+  /// Scalar fixed-length string dataset (for texts too large for an attribute).
+  Dataset write_string_dataset(const std::string& name, const std::string& text) const;
+  /// Scalar int64 / double dataset.
+  Dataset write_scalar(const std::string& name, std::int64_t value) const;
+  Dataset write_scalar(const std::string& name, double value) const;
+
+  /// Hard link `new_name` (relative to this group) to the existing object at `target`
+  /// (absolute, or relative to this group).
+  void hard_link(const std::string& target, const std::string& new_name) const;
+};
+
+enum class FileMode { kReadOnly, kReadWrite };
+
+class File : public Group {
+ public:
+  File() = default;
+  /// Creates (truncating) a file. Superblock version >= 2 (libver bounds v18..latest), as H5MD
+  /// recommends.
+  [[nodiscard]] static File create(const std::string& path);
+  /// Opens an existing file; throws Hdf5Error naming the path when it is missing or not HDF5.
+  [[nodiscard]] static File open(const std::string& path, FileMode mode = FileMode::kReadOnly);
+  /// Flushes all buffers of the file to the operating system.
+  void flush() const;
+
+ private:
+  explicit File(std::int64_t id) : Group(id, Handle::Kind::kFile) {}
+};
+
+/// True when `path` exists and carries the HDF5 signature.
+[[nodiscard]] bool is_hdf5(const std::string& path);
+
+}  // namespace granular::io::h5

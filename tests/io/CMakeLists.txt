@@ -1,0 +1,14 @@
+# tests for io: HDF5 layer, H5MD writer, checkpoints (the scene-file tests are added by their owner)
+# The H5MD and checkpoint tests read files back with the plain HDF5 C API, hence hdf5::hdf5.
+granular_add_test(test_io_hdf5
+  SOURCES test_hdf5.cpp
+  LIBS granular::io
+  LABELS unit)
+granular_add_test(test_io_checkpoint
+  SOURCES test_checkpoint.cpp
+  LIBS granular::io hdf5::hdf5
+  LABELS unit)
+granular_add_test(test_io_h5md_writer
+  SOURCES test_h5md_writer.cpp
+  LIBS granular::io hdf5::hdf5
+  LABELS unit)

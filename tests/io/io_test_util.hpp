@@ -1,0 +1,98 @@
+#pragma once
+/// @file io_test_util.hpp
+/// Shared helpers of the tests/io tests: a per-test scratch directory, deterministic states,
+/// bitwise comparison of doubles.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "sim/core/state.hpp"
+
+namespace granular::io::test {
+
+/// Fresh directory under the system temp dir, removed at destruction.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string("granular_io_") + info->test_suite_name() + "_" + info->name() +
+                       "_" + std::to_string(static_cast<long long>(::getpid()));
+    for (char& c : name) {
+      if (c == '/') c = '_';
+    }
+    path_ = std::filesystem::temp_directory_path() / name;
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  [[nodiscard]] std::string file(const std::string& name) const { return (path_ / name).string(); }
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// Deterministic particle state with all fields filled (seed fixed by the caller).
+inline core::ParticleState make_state(std::size_t n, std::uint64_t seed, bool with_omega,
+                                      bool with_le_shift) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::uniform_int_distribution<int> img(-1000, 1000);
+  core::ParticleState s;
+  s.time = 12.375 + u(rng);
+  s.box.length = core::Vec3(10.0 + u(rng), 11.0 + u(rng), 12.0 + u(rng));
+  s.box.shear_rate = 1.0;
+  s.box.le_offset = 3.0 + u(rng);
+  s.x.resize(n);
+  s.v.resize(n);
+  s.image.resize(n);
+  s.species.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.x[i] = core::Vec3(u(rng), u(rng), u(rng)).cwiseProduct(s.box.length);
+    s.v[i] = core::Vec3(u(rng), u(rng), u(rng)) * 3.0;
+    s.image[i] = core::Int3(img(rng), img(rng), img(rng));
+    s.species[i] = static_cast<std::uint8_t>(i % 2);
+  }
+  if (with_omega) {
+    s.omega.resize(n);
+    for (auto& w : s.omega) w = core::Vec3(u(rng), u(rng), u(rng)) * 7.0;
+  }
+  if (with_le_shift) {
+    s.le_shift_x.resize(n);
+    for (auto& d : s.le_shift_x) d = 100.0 * u(rng);
+  }
+  return s;
+}
+
+/// Bitwise equality of two doubles (distinguishes -0 from +0 and compares NaN payloads).
+inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
+
+inline bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+
+inline bool same_bits(const core::Vec3& a, const core::Vec3& b) {
+  return same_bits(a[0], b[0]) && same_bits(a[1], b[1]) && same_bits(a[2], b[2]);
+}
+
+inline bool same_bits(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!same_bits(a[i], b[i])) return false;
+  }
+  return true;
+}
+
+}  // namespace granular::io::test

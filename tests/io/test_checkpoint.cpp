@@ -1,0 +1,267 @@
+/// @file test_checkpoint.cpp
+/// Checkpoint round trips and error reporting (sim/io/checkpoint.hpp). Tier: unit. Every
+/// comparison is bitwise: a restart must continue the run exactly. Seeds are fixed.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "sim/io/checkpoint.hpp"
+#include "sim/io/hdf5.hpp"
+#include "tests/io/io_test_util.hpp"
+
+namespace granular::io {
+namespace {
+
+using test::same_bits;
+using test::ScratchDir;
+
+CheckpointData make_data(std::size_t n, bool with_omega, bool with_le_shift) {
+  CheckpointData d;
+  d.state = test::make_state(n, 20020817, with_omega, with_le_shift);
+  d.engine = "dem";
+  d.scene_toml = "version = 1\n[particles]\ndiameter = \"4.8 mm\" # sigma \xcf\x83\n";
+  d.code_version = "v0.1.0-3-gabcdef-dirty";
+  d.rng_state = "1234567890 987654321 42";
+  d.counters = {.events = 123456789012LL,
+                .collisions = 98765,
+                .cell_crossings = 5,
+                .invalid_events = 6,
+                .regularised = 7,
+                .steps = 8,
+                .force_evaluations = 9};
+  d.extra.real["contact_history"] = {0.25, -1e-300, 3.0};
+  d.extra.real["empty"] = {};
+  d.extra.integer["contact_pairs"] = {0, 1, 2, 5, std::numeric_limits<std::int64_t>::min()};
+  d.accumulators["stress_sum"] = {1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0};
+  d.accumulators["count"] = {17.0};
+  return d;
+}
+
+void expect_equal(const CheckpointData& a, const CheckpointData& b) {
+  const auto& s = a.state;
+  const auto& t = b.state;
+  EXPECT_TRUE(same_bits(s.time, t.time));
+  EXPECT_TRUE(same_bits(s.box.length, t.box.length));
+  EXPECT_TRUE(same_bits(s.box.shear_rate, t.box.shear_rate));
+  EXPECT_TRUE(same_bits(s.box.le_offset, t.box.le_offset));
+  EXPECT_TRUE(same_bits(s.x, t.x));
+  EXPECT_TRUE(same_bits(s.v, t.v));
+  EXPECT_TRUE(same_bits(s.omega, t.omega));
+  EXPECT_EQ(s.image, t.image);
+  EXPECT_TRUE(same_bits(s.le_shift_x, t.le_shift_x));
+  EXPECT_EQ(s.species, t.species);
+  EXPECT_EQ(a.engine, b.engine);
+  EXPECT_EQ(a.scene_toml, b.scene_toml);
+  EXPECT_EQ(a.code_version, b.code_version);
+  EXPECT_EQ(a.rng_state, b.rng_state);
+  EXPECT_EQ(a.counters.events, b.counters.events);
+  EXPECT_EQ(a.counters.collisions, b.counters.collisions);
+  EXPECT_EQ(a.counters.cell_crossings, b.counters.cell_crossings);
+  EXPECT_EQ(a.counters.invalid_events, b.counters.invalid_events);
+  EXPECT_EQ(a.counters.regularised, b.counters.regularised);
+  EXPECT_EQ(a.counters.steps, b.counters.steps);
+  EXPECT_EQ(a.counters.force_evaluations, b.counters.force_evaluations);
+  ASSERT_EQ(a.extra.real.size(), b.extra.real.size());
+  for (const auto& [name, v] : a.extra.real) {
+    ASSERT_TRUE(b.extra.real.contains(name)) << name;
+    EXPECT_TRUE(same_bits(v, b.extra.real.at(name))) << name;
+  }
+  EXPECT_EQ(a.extra.integer, b.extra.integer);
+  ASSERT_EQ(a.accumulators.size(), b.accumulators.size());
+  for (const auto& [name, v] : a.accumulators) {
+    ASSERT_TRUE(b.accumulators.contains(name)) << name;
+    EXPECT_TRUE(same_bits(v, b.accumulators.at(name))) << name;
+  }
+}
+
+TEST(Checkpoint, RoundTripAllFieldsExactly) {
+  const ScratchDir dir;
+  const std::string path = dir.file("run.ckpt.h5");
+  const CheckpointData d = make_data(257, true, true);
+  write_checkpoint(path, d);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  expect_equal(d, read_checkpoint(path));
+}
+
+TEST(Checkpoint, RoundTripEmptyOptionalArrays) {
+  const ScratchDir dir;
+  const std::string path = dir.file("smooth.h5");
+  CheckpointData d = make_data(10, false, false);
+  d.extra = {};
+  d.accumulators = {};
+  d.rng_state = "";
+  const CheckpointData r = (write_checkpoint(path, d), read_checkpoint(path));
+  EXPECT_TRUE(r.state.omega.empty());
+  EXPECT_TRUE(r.state.le_shift_x.empty());
+  EXPECT_TRUE(r.extra.real.empty());
+  EXPECT_TRUE(r.accumulators.empty());
+  expect_equal(d, r);
+}
+
+TEST(Checkpoint, RoundTripZeroParticles) {
+  const ScratchDir dir;
+  const std::string path = dir.file("zero.h5");
+  const CheckpointData d = make_data(0, false, false);
+  write_checkpoint(path, d);
+  expect_equal(d, read_checkpoint(path));
+}
+
+TEST(Checkpoint, SpecialDoublesKeepTheirBits) {
+  const ScratchDir dir;
+  const std::string path = dir.file("special.h5");
+  CheckpointData d = make_data(3, true, true);
+  const double quiet_nan = std::numeric_limits<double>::quiet_NaN();
+  const double neg_nan = -std::nan("0x5");  // sign bit and payload must survive
+  d.state.x[0] = core::Vec3(-0.0, std::numeric_limits<double>::denorm_min(),
+                            std::numeric_limits<double>::max());
+  d.state.v[1] = core::Vec3(std::numeric_limits<double>::infinity(),
+                            -std::numeric_limits<double>::infinity(), quiet_nan);
+  d.accumulators["nan"] = {neg_nan, quiet_nan};
+  write_checkpoint(path, d);
+  const CheckpointData r = read_checkpoint(path);
+  EXPECT_TRUE(std::signbit(r.state.x[0][0]));
+  EXPECT_TRUE(std::isnan(r.state.v[1][2]));
+  expect_equal(d, r);
+}
+
+TEST(Checkpoint, LargeStateIsFastAndExact) {
+  const ScratchDir dir;
+  const std::string path = dir.file("large.h5");
+  const CheckpointData d = make_data(100000, true, true);
+  const auto t0 = std::chrono::steady_clock::now();
+  write_checkpoint(path, d);
+  const auto t1 = std::chrono::steady_clock::now();
+  const CheckpointData r = read_checkpoint(path);
+  const auto t2 = std::chrono::steady_clock::now();
+  expect_equal(d, r);
+  const double write_s = std::chrono::duration<double>(t1 - t0).count();
+  const double read_s = std::chrono::duration<double>(t2 - t1).count();
+  RecordProperty("write_seconds", std::to_string(write_s));
+  RecordProperty("read_seconds", std::to_string(read_s));
+  std::printf("N=1e5 checkpoint: write %.3f s, read %.3f s, %.1f MB\n", write_s, read_s,
+              static_cast<double>(std::filesystem::file_size(path)) / 1e6);
+  // Generous bound (the measured time is ~0.1 s; a shared CI core may be 10x slower): a
+  // checkpoint must never dominate a run that writes one every few minutes.
+  EXPECT_LT(write_s + read_s, 10.0);
+}
+
+TEST(Checkpoint, OverwriteReplacesAndFailedWriteKeepsPrevious) {
+  const ScratchDir dir;
+  const std::string path = dir.file("ckpt.h5");
+  const CheckpointData a = make_data(20, true, false);
+  CheckpointData b = make_data(30, false, true);
+  b.rng_state = "second";
+  write_checkpoint(path, a);
+  write_checkpoint(path, b);
+  expect_equal(b, read_checkpoint(path));
+
+  // Inconsistent state: rejected before anything is written.
+  CheckpointData bad = a;
+  bad.state.v.pop_back();
+  EXPECT_THROW(write_checkpoint(path, bad), std::invalid_argument);
+  bad = a;
+  bad.accumulators["a/b"] = {1.0};
+  EXPECT_THROW(write_checkpoint(path, bad), std::invalid_argument);
+  expect_equal(b, read_checkpoint(path));
+
+  // An I/O failure while writing the temporary file (here: a directory blocks its path) must
+  // leave the previous checkpoint readable and unchanged.
+  std::filesystem::create_directory(path + ".tmp");
+  std::filesystem::create_directory(path + ".tmp/blocker");  // non-empty: cleanup cannot remove
+  EXPECT_ANY_THROW(write_checkpoint(path, a));
+  expect_equal(b, read_checkpoint(path));
+}
+
+/// Reads `path` expecting a CheckpointError that names the file and `field`.
+void expect_error(const std::string& path, const std::string& field) {
+  try {
+    static_cast<void>(read_checkpoint(path));
+    ADD_FAILURE() << "reading " << path << " did not throw";
+  } catch (const CheckpointError& e) {
+    EXPECT_EQ(e.path(), path);
+    EXPECT_EQ(e.field(), field) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(Checkpoint, MissingOrForeignFile) {
+  const ScratchDir dir;
+  expect_error(dir.file("nope.h5"), "/");
+  const std::string text = dir.file("text.h5");
+  std::ofstream(text) << "[particles]\n";
+  expect_error(text, "/");
+  const std::string other = dir.file("other.h5");
+  static_cast<void>(h5::File::create(other).create_group("h5md"));
+  expect_error(other, "/@format");
+}
+
+TEST(Checkpoint, WrongVersionIsRejected) {
+  const ScratchDir dir;
+  const std::string path = dir.file("v2.h5");
+  write_checkpoint(path, make_data(4, true, true));
+  h5::File::open(path, h5::FileMode::kReadWrite)
+      .set_attr("format_version", kCheckpointFormatVersion + 1);
+  expect_error(path, "/@format_version");
+}
+
+/// Copies `src` to `dst`, applies `edit` to the copy through the HDF5 C API, and expects
+/// read_checkpoint(dst) to fail naming `field`.
+template <typename Edit>
+void expect_error_after(const std::string& src, const std::string& dst, const std::string& field,
+                        Edit edit) {
+  std::filesystem::copy_file(src, dst);
+  const hid_t f = H5Fopen(dst.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  edit(f);
+  ASSERT_GE(H5Fclose(f), 0);
+  expect_error(dst, field);
+}
+
+void replace_with_doubles(hid_t f, const char* name, std::vector<hsize_t> dims) {
+  ASSERT_GE(H5Ldelete(f, name, H5P_DEFAULT), 0);
+  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t d = H5Dcreate2(f, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  H5Dclose(d);
+  H5Sclose(space);
+}
+
+TEST(Checkpoint, MissingOrMalformedFieldsAreNamed) {
+  const ScratchDir dir;
+  const std::string base = dir.file("base.h5");
+  const std::size_t n = 4;
+  write_checkpoint(base, make_data(n, true, true));
+  expect_error_after(base, dir.file("no_v.h5"), "/state/v",
+                     [](hid_t f) { ASSERT_GE(H5Ldelete(f, "/state/v", H5P_DEFAULT), 0); });
+  expect_error_after(base, dir.file("no_rng.h5"), "/meta/rng_state",
+                     [](hid_t f) { ASSERT_GE(H5Ldelete(f, "/meta/rng_state", H5P_DEFAULT), 0); });
+  expect_error_after(base, dir.file("no_steps.h5"), "/counters@steps", [](hid_t f) {
+    ASSERT_GE(H5Adelete_by_name(f, "/counters", "steps", H5P_DEFAULT), 0);
+  });
+  expect_error_after(base, dir.file("no_time.h5"), "/state@time", [](hid_t f) {
+    ASSERT_GE(H5Adelete_by_name(f, "/state", "time", H5P_DEFAULT), 0);
+  });
+  expect_error_after(base, dir.file("no_acc.h5"), "/accumulators",
+                     [](hid_t f) { ASSERT_GE(H5Ldelete(f, "/accumulators", H5P_DEFAULT), 0); });
+  expect_error_after(base, dir.file("species_type.h5"), "/state/species",
+                     [&](hid_t f) { replace_with_doubles(f, "/state/species", {n}); });
+  expect_error_after(base, dir.file("x_shape.h5"), "/state/x", [&](hid_t f) {
+    replace_with_doubles(f, "/state/x", {n, 2});
+  });
+  expect_error_after(base, dir.file("v_length.h5"), "/state/v", [&](hid_t f) {
+    replace_with_doubles(f, "/state/v", {n - 1, 3});
+  });
+  expect_error_after(base, dir.file("extra_shape.h5"), "/restart_extra/real/contact_history",
+                     [&](hid_t f) {
+                       replace_with_doubles(f, "/restart_extra/real/contact_history", {3, 1});
+                     });
+}
+
+}  // namespace
+}  // namespace granular::io
