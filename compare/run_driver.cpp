@@ -116,6 +116,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   }
   const double init_wall = seconds_since(t_init);
   engine->add_observer(&basic);
+  for (core::Observer* o : opt.observers) engine->add_observer(o);
 
   std::unique_ptr<io::H5mdWriter> writer;
   if (!opt.out_dir.empty()) {
@@ -172,6 +173,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     const core::Sample sample{st, cs.events, cs.collisions, production};
     if (engine->name() == "dem") basic.set_contact_virial(engine->contact_virial());
     basic.on_sample(sample);
+    for (core::Observer* o : opt.observers) o->on_sample(sample);
     if (writer && production) {
       if (snapshot_every > 0 && sample_index % snapshot_every == 0) writer->write_frame(sample);
       if (!basic.series().empty() && basic.series().count("T")) {
@@ -208,8 +210,10 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   const core::ParticleState final_state = engine->state();
   const core::EngineCounters cf = engine->counters();
   write_checkpoint(final_state);
+  const core::Sample final_sample{final_state, cf.events, cf.collisions, true};
+  for (core::Observer* o : opt.observers) o->on_finish(final_sample);
   if (writer) {
-    writer->on_finish(core::Sample{final_state, cf.events, cf.collisions, true});
+    writer->on_finish(final_sample);
     writer.reset();
   }
 

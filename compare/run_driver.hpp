@@ -3,6 +3,7 @@
 /// `granular run`: builds the engine a scene asks for, schedules sampling, H5MD frames,
 /// checkpoints and progress, and writes summary.json. The only place that owns the run loop.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +18,9 @@ struct RunOptions {
   std::string resume_from;    ///< checkpoint to continue from (scene taken from it)
   bool quiet = false;         ///< no progress lines
   std::string code_version = "unknown";
+  /// Extra observers (analysis): they receive every collision, every sample through on_sample
+  /// (equilibration samples too: check Sample::production), and on_finish at the end. Not owned.
+  std::vector<core::Observer*> observers;
 };
 
 /// Engine factory over the engines this build provides (the one switch on Scene::engine).
