@@ -220,7 +220,11 @@ core::Scene convert(const toml::table& root) {
   Section c = top.sub("collision");
   const std::string model = c.string("restitution", "constant", {"constant", "impact_velocity"});
   if (model == "constant") {
-    s.restitution = core::ConstantRestitution{c.number("e", 1.0)};
+    // e defaults to e0 and V0 is read but unused, so `--set collision.restitution="constant"`
+    // turns an impact-velocity scene into the paper's constant-e comparison run.
+    const double e0 = c.number("e0", 1.0);
+    (void)c.quantity("V0", "velocity", 0.5);
+    s.restitution = core::ConstantRestitution{c.number("e", e0)};
   } else {
     s.restitution = core::ImpactVelocityRestitution{c.required_number("e0"),
                                                     c.quantity("V0", "velocity", 0.5)};

@@ -12,3 +12,8 @@ granular_add_test(test_io_h5md_writer
   SOURCES test_h5md_writer.cpp
   LIBS granular::io hdf5::hdf5
   LABELS unit)
+granular_add_test(scene_file_test
+  SOURCES scene_file_test.cpp
+  LIBS granular::io
+  LABELS unit)
+target_compile_definitions(scene_file_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
