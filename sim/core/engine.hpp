@@ -51,6 +51,8 @@ class Engine {
   /// Restart support: extra state, and replacing the state (after construction).
   [[nodiscard]] virtual RestartExtra restart_extra() const { return {}; }
   virtual void restore(const ParticleState& state, const RestartExtra& extra) = 0;
+  /// Bytes held by the engine's particle, event and neighbour data (benchmarks, reports).
+  [[nodiscard]] virtual std::size_t memory_bytes() const { return 0; }
   /// Resets time-averaged counters at the start of production (counters() then counts from 0).
   virtual void reset_counters() = 0;
 };

@@ -149,17 +149,17 @@ class EdmdEngine final : public core::Engine {
     for (std::size_t i = 0; i < n_; ++i) predict(i);
   }
 
-  /// Bytes of engine memory per particle (benchmarks).
-  [[nodiscard]] double memory_per_particle() const {
-    const double bytes = static_cast<double>(body_.capacity() * sizeof(Body) +
+  [[nodiscard]] std::size_t memory_bytes() const override {
+    return body_.capacity() * sizeof(Body) +
                                              events_.capacity() * sizeof(PendingEvent) +
                                              queue_.memory_bytes() +
                                              cell_.capacity() * sizeof(Int3) +
                                              prev_.capacity() * sizeof(std::int32_t) +
                                              strip_.capacity() * sizeof(std::int32_t) +
                                              t_last_coll_.capacity() * sizeof(double) +
-                                             rapid_.capacity() * sizeof(std::int32_t));
-    return bytes / static_cast<double>(n_);
+           rapid_.capacity() * sizeof(std::int32_t) + head_.capacity() * sizeof(std::int32_t) +
+           spin_.capacity() * sizeof(Vec3) + image_.capacity() * sizeof(Int3) +
+           le_shift_.capacity() * sizeof(double);
   }
 
  private:
