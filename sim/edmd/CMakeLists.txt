@@ -3,4 +3,4 @@ add_library(granular_edmd STATIC
   reference_engine.cpp
 )
 add_library(granular::edmd ALIAS granular_edmd)
-target_link_libraries(granular_edmd PUBLIC granular_core GSL::gsl PRIVATE granular_warnings)
+target_link_libraries(granular_edmd PUBLIC granular_core Boost::headers GSL::gsl PRIVATE granular_warnings)
