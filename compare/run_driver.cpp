@@ -42,11 +42,6 @@ std::string hms(double s) {
   return buf;
 }
 
-nlohmann::json mean_err(const std::vector<double>& series, int blocks) {
-  const MeanError m = block_average(series, blocks);
-  return {{"mean", m.mean}, {"err", m.error}};
-}
-
 }  // namespace
 
 void install_interrupt_handler() {

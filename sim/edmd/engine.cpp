@@ -278,78 +278,123 @@ class EdmdEngine final : public core::Engine {
     std::int32_t partner = -1;
   };
 
-  /// Tests particle i (at xi, vi, time now_) against every particle of cell (cx, cy, cz) of the
-  /// neighbour offset (dx, dy, dz) relative to i's cell; the image shift of that cell (periodic
-  /// wrap, Lees-Edwards offset and velocity jump) is the same for all its particles, because a
-  /// particle's stored position is wrapped exactly when its cell index wraps.
-  [[gnu::always_inline]] inline void scan_cell(std::size_t i, const Vec3& xi, const Vec3& vi, int dx, int dy, int dz,
-                 Candidate& best) const {
+  /// The 3 x 3 x 3 neighbour cells of particle i as per-axis cell indices and image shifts.
+  /// The image shift of a cell (periodic wrap, Lees-Edwards offset and velocity jump) is the
+  /// same for all its particles, because a particle's stored position is wrapped exactly when
+  /// its cell index wraps; across the sliding face the x image of the whole cell is chosen from
+  /// its centre (the strip frame is only defined modulo Lx).
+  struct NeighbourPlan {
+    std::int32_t cx[2][3];   ///< [across][dx]: own grid, or the opposite layer's grid (strip)
+    double sx[2][3];
+    std::int32_t cy[3];
+    double sy[3];
+    std::int32_t cz[3];
+    double sz[3];
+    bool across[3];
+    double svx[3];           ///< LE velocity jump of the image layer
+  };
+
+  NeighbourPlan make_plan(std::size_t i, const Vec3& xi) const {
+    NeighbourPlan p;
     const Int3& c = cell_[i];
-    Vec3 shift = Vec3::Zero();
-    double shift_vx = 0.0;
-    std::int32_t cz = c[2] + dz;
-    bool across = false;
-    if (cz < 0 || cz >= nc_[2]) {
-      const double w = cz < 0 ? -1.0 : 1.0;  // image below / above the box
-      cz = cz < 0 ? nc_[2] - 1 : 0;
-      shift[2] = w * box_.length[2];
-      if (strip_[i] >= 0) {
-        across = true;
-        shift[0] = w * offset_now_;
-        shift_vx = w * phys_.shear_rate * box_.length[2];
+    const Vec3& L = box_.length;
+    for (int k = 0; k < 3; ++k) {
+      const int d = k - 1;
+      std::int32_t x = c[0] + d;
+      p.sx[0][k] = 0.0;
+      if (x < 0) {
+        x += nc_[0];
+        p.sx[0][k] = -L[0];
+      } else if (x >= nc_[0]) {
+        x -= nc_[0];
+        p.sx[0][k] = L[0];
       }
-    }
-    std::int32_t cy = c[1] + dy;
-    if (cy < 0) {
-      cy += nc_[1];
-      shift[1] = -box_.length[1];
-    } else if (cy >= nc_[1]) {
-      cy -= nc_[1];
-      shift[1] = box_.length[1];
-    }
-    std::int32_t cx = (across ? strip_[i] : c[0]) + dx;
-    if (cx < 0) {
-      cx += nc_[0];
-      if (!across) shift[0] = -box_.length[0];
-    } else if (cx >= nc_[0]) {
-      cx -= nc_[0];
-      if (!across) shift[0] = box_.length[0];
-    }
-    if (across) {
-      // The strip frame is defined modulo Lx: pick the x image of the whole cell that faces i.
-      const double lx = box_.length[0];
-      const double centre = -0.5 * lx + (cx + 0.5) * cw_[0] + shift[0] - xi[0];
-      shift[0] -= lx * std::nearbyint(centre * inv_len_[0]);
-    }
-    const Vec3 base = shift - xi;
-    std::int32_t j = head_[(static_cast<std::size_t>(cz) * nc_[1] + cy) * nc_[0] + cx];
-    while (j >= 0) {
-      const Body& bj = body_[j];
-      if (static_cast<std::size_t>(j) != i) {
-        const Vec3 dr = bj.x + bj.v * (now_ - bj.t) + base;
-        Vec3 dv = bj.v - vi;
-        dv[0] += shift_vx;
-        // Inline quadratic_contact_time with a cheap pre-test: since sqrt(disc) <= |b|, the
-        // contact time is at least c / (2|b|); pairs that cannot beat the best candidate skip
-        // the square root and the division. Same arithmetic as quadratic_contact_time otherwise.
-        const double b = dr.dot(dv);
-        if (b < 0.0) {
-          const double c = dr.squaredNorm() - 1.0;
-          if (c <= 0.0) {
-            if (now_ < best.t) {
-              best.t = now_;
-              best.partner = j;
-            }
-          } else if (c < -2.0 * b * (best.t - now_)) {
-            const double t = now_ + quadratic_contact_time(dr, dv, 1.0);
-            if (t < best.t) {
-              best.t = t;
-              best.partner = j;
-            }
+      p.cx[0][k] = x;
+      std::int32_t y = c[1] + d;
+      p.sy[k] = 0.0;
+      if (y < 0) {
+        y += nc_[1];
+        p.sy[k] = -L[1];
+      } else if (y >= nc_[1]) {
+        y -= nc_[1];
+        p.sy[k] = L[1];
+      }
+      p.cy[k] = y;
+      std::int32_t z = c[2] + d;
+      p.sz[k] = 0.0;
+      p.across[k] = false;
+      p.svx[k] = 0.0;
+      double side = 0.0;
+      if (z < 0) {
+        z += nc_[2];
+        side = -1.0;
+      } else if (z >= nc_[2]) {
+        z -= nc_[2];
+        side = 1.0;
+      }
+      p.cz[k] = z;
+      if (side != 0.0) {
+        p.sz[k] = side * L[2];
+        if (strip_[i] >= 0) {
+          p.across[k] = true;
+          p.svx[k] = side * phys_.shear_rate * L[2];
+          for (int m = 0; m < 3; ++m) {
+            const std::int32_t sxc = (strip_[i] + m - 1 + nc_[0]) % nc_[0];
+            p.cx[1][m] = sxc;
+            const double shift = side * offset_now_;
+            const double centre = -0.5 * L[0] + (sxc + 0.5) * cw_[0] + shift - xi[0];
+            p.sx[1][m] = shift - L[0] * std::nearbyint(centre * inv_len_[0]);
           }
         }
       }
-      j = bj.next;
+    }
+    return p;
+  }
+
+  /// Tests particle i against every particle of the neighbour cells dz, dy, dx in the given
+  /// index ranges (0..2 = offsets -1..1); skips across-LE layers when `skip_across`.
+  void scan(std::size_t i, const Vec3& xi, const Vec3& vi, const NeighbourPlan& p, int z0,
+            int z1, int y0, int y1, int x0, int x1, bool skip_across, Candidate& best) const {
+    for (int kz = z0; kz <= z1; ++kz) {
+      const int a = p.across[kz] ? 1 : 0;
+      if (a && skip_across) continue;
+      for (int ky = y0; ky <= y1; ++ky) {
+        const std::size_t row = (static_cast<std::size_t>(p.cz[kz]) * nc_[1] + p.cy[ky]) * nc_[0];
+        for (int kx = x0; kx <= x1; ++kx) {
+          std::int32_t j = head_[row + p.cx[a][kx]];
+          if (j < 0) continue;
+          const Vec3 base(p.sx[a][kx] - xi[0], p.sy[ky] - xi[1], p.sz[kz] - xi[2]);
+          const double svx = p.svx[kz];
+          do {
+            const Body& bj = body_[j];
+            if (static_cast<std::size_t>(j) != i) {
+              const Vec3 dr = bj.x + bj.v * (now_ - bj.t) + base;
+              Vec3 dv = bj.v - vi;
+              dv[0] += svx;
+              // Inline quadratic_contact_time with a cheap pre-test: since sqrt(disc) <= |b|,
+              // the contact time is at least c / (2|b|); pairs that cannot beat the best
+              // candidate skip the square root and the division.
+              const double b = dr.dot(dv);
+              if (b < 0.0) {
+                const double cc = dr.squaredNorm() - 1.0;
+                if (cc <= 0.0) {
+                  if (now_ < best.t) {
+                    best.t = now_;
+                    best.partner = j;
+                  }
+                } else if (cc < -2.0 * b * (best.t - now_)) {
+                  const double t = now_ + quadratic_contact_time(dr, dv, 1.0);
+                  if (t < best.t) {
+                    best.t = t;
+                    best.partner = j;
+                  }
+                }
+              }
+            }
+            j = bj.next;
+          } while (j >= 0);
+        }
+      }
     }
   }
 
@@ -360,9 +405,8 @@ class EdmdEngine final : public core::Engine {
     const Vec3 xi = position(i, now_);
     const Vec3 vi = body_[i].v;
     Candidate best;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) scan_cell(i, xi, vi, dx, dy, dz, best);
+    const NeighbourPlan plan = make_plan(i, xi);
+    scan(i, xi, vi, plan, 0, 2, 0, 2, 0, 2, false, best);
     finish_prediction(i, xi, best);
   }
 
@@ -384,20 +428,16 @@ class EdmdEngine final : public core::Engine {
       best.t = old.t_coll;
       best.partner = old.partner;
     }
+    const NeighbourPlan plan = make_plan(i, xi);
+    const int f = dir + 1;
     if (d == 3) {  // strip transit: the across layer's column strip + dir
-      const int dz = cell_[i][2] == nc_[2] - 1 ? 1 : -1;
-      for (int dy = -1; dy <= 1; ++dy) scan_cell(i, xi, vi, dir, dy, dz, best);
+      const int kz = cell_[i][2] == nc_[2] - 1 ? 2 : 0;
+      scan(i, xi, vi, plan, kz, kz, 0, 2, f, f, false, best);
+    } else if (d == 0) {
+      // Across-LE cells are indexed by the strip, which an x transit does not change.
+      scan(i, xi, vi, plan, 0, 2, 0, 2, f, f, true, best);
     } else {
-      for (int a = -1; a <= 1; ++a)
-        for (int b = -1; b <= 1; ++b) {
-          if (d == 0) {
-            // Across-LE cells are indexed by the strip, which an x transit does not change.
-            const bool across = strip_[i] >= 0 && ((cell_[i][2] + b) < 0 || (cell_[i][2] + b) >= nc_[2]);
-            if (!across) scan_cell(i, xi, vi, dir, a, b, best);
-          } else {
-            scan_cell(i, xi, vi, a, dir, b, best);
-          }
-        }
+      scan(i, xi, vi, plan, 0, 2, f, f, 0, 2, false, best);
     }
     finish_prediction(i, xi, best);
   }
