@@ -1,7 +1,12 @@
 # compare/: the only place where sim/ and theory/ meet. Also owns the `granular` CLI.
 add_library(granular_compare STATIC
-  statistics.cpp
   run_driver.cpp
+  validation/tolerance.cpp
+  validation/case_file.cpp
+  validation/references.cpp
+  validation/run_analysis.cpp
+  validation/runner.cpp
+  validation/report.cpp
 )
 add_library(granular::compare ALIAS granular_compare)
 target_link_libraries(granular_compare PUBLIC granular_core granular_theory granular_edmd granular_dem granular_io
@@ -10,8 +15,16 @@ target_link_libraries(granular_compare PUBLIC granular_core granular_theory gran
 add_executable(granular
   cli/main.cpp
   cli/run_command.cpp
+  cli/validate_command.cpp
+  cli/analyze_command.cpp
+  cli/contact_command.cpp
+  cli/theory_command.cpp
 )
 target_compile_definitions(granular PRIVATE GRANULAR_VERSION="${GRANULAR_GIT_DESCRIBE}")
 target_link_libraries(granular PRIVATE granular_compare granular_edmd granular_dem granular_io
   granular_theory CLI11::CLI11 nlohmann_json::nlohmann_json granular_warnings)
 set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# validation (issue 4): case files are TOML; the effective-restitution quadrature uses Boost.Math.
+target_link_libraries(granular_compare PRIVATE tomlplusplus::tomlplusplus Boost::headers)
+# validate / analyze locate data/validation and compare/report/make_figures.py in the source tree.
+target_compile_definitions(granular PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

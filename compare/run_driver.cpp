@@ -11,10 +11,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "compare/statistics.hpp"
 #include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/observables/basic_observables.hpp"
+#include "sim/core/observables/block_averager.hpp"
+#include "sim/dem/make_engine.hpp"
 #include "sim/edmd/engine.hpp"
 #include "sim/io/checkpoint.hpp"
 #include "sim/io/h5md_writer.hpp"
@@ -42,6 +43,14 @@ std::string hms(double s) {
   return buf;
 }
 
+/// Block-averaged mean and standard error of a sampled series (core::observables::block_estimate
+/// with at most `blocks` blocks; a series too short for two blocks has no error estimate).
+core::observables::Estimate steady_average(const std::vector<double>& series, int blocks) {
+  if (series.size() < 2) return {series.empty() ? 0.0 : series.front(), 0.0};
+  const std::size_t b = std::min<std::size_t>(static_cast<std::size_t>(blocks), series.size());
+  return core::observables::block_estimate(series, b);
+}
+
 }  // namespace
 
 void install_interrupt_handler() {
@@ -54,9 +63,9 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene) {
     case core::EngineKind::kEdmd:
       return edmd::make_engine(scene);
     case core::EngineKind::kDem:
-      break;
+      return dem::make_engine(scene, scene.seed);
   }
-  throw core::SceneError("engine", "\"dem\"", "the DEM engine is not part of this build yet");
+  throw core::SceneError("engine", "?", "unknown engine");
 }
 
 std::unique_ptr<core::Engine> make_engine(const core::Scene& scene, const core::ParticleState& s) {
@@ -64,9 +73,9 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene, const core::
     case core::EngineKind::kEdmd:
       return edmd::make_engine(scene, s);
     case core::EngineKind::kDem:
-      break;
+      return dem::make_engine(scene, s);
   }
-  throw core::SceneError("engine", "\"dem\"", "the DEM engine is not part of this build yet");
+  throw core::SceneError("engine", "?", "unknown engine");
 }
 
 RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
@@ -221,7 +230,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     return it == ser.end() ? std::vector<double>{} : it->second;
   };
   auto put = [&](const std::string& key, const char* name) {
-    const MeanError m = block_average(series(name), blocks);
+    const auto m = steady_average(series(name), blocks);
     j[key] = m.mean;
     j[key + "_err"] = m.error;
   };
@@ -258,7 +267,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     nlohmann::json row = nlohmann::json::array(), rowe = nlohmann::json::array();
     for (int b = 0; b < 3; ++b) {
       const std::string name = std::string("P_") + kAxes[a] + kAxes[b];
-      const MeanError m = block_average(series(name.c_str()), blocks);
+      const auto m = steady_average(series(name.c_str()), blocks);
       row.push_back(m.mean);
       rowe.push_back(m.error);
     }

@@ -1,7 +1,16 @@
 add_library(granular_core STATIC
   scene.cpp
   observables/basic_observables.cpp
+  observables/block_averager.cpp
+  observables/least_squares.cpp
+  observables/layer_profiles.cpp
+  observables/velocity_pdf.cpp
+  observables/bond_order.cpp
+  observables/displacement.cpp
+  observables/mixing.cpp
+  observables/free_times.cpp
+  observables/structure_factor.cpp
 )
 add_library(granular::core ALIAS granular_core)
 target_include_directories(granular_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granular_core PUBLIC Eigen3::Eigen PRIVATE granular_warnings)
+target_link_libraries(granular_core PUBLIC Eigen3::Eigen PRIVATE granular_warnings Boost::headers GSL::gsl)
