@@ -1,5 +1,6 @@
 add_library(granular_core STATIC
   scene.cpp
+  lattice.cpp
   observables/basic_observables.cpp
   observables/block_averager.cpp
   observables/least_squares.cpp

@@ -6,6 +6,7 @@
 #include "sim/core/constants.hpp"
 #include "sim/core/engine.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/lattice.hpp"
 
 namespace granular::core {
 namespace {
@@ -19,28 +20,6 @@ std::string fmt(double v) {
 
 void require(bool ok, const std::string& key, double value, const std::string& allowed) {
   if (!ok) throw SceneError(key, fmt(value), allowed);
-}
-
-/// Highest solid fraction an FCC lattice holding N of its M = 4 n^3 sites can reach in the
-/// scene's box: nearest-neighbour distance a/sqrt(2) >= sigma.
-double fcc_max_solid_fraction(const Scene& s) {
-  const auto n = static_cast<double>(s.particles.count);
-  const auto& asp = s.particles.box_aspect;
-  // Cells per axis proportional to the aspect ratio, enough sites for N.
-  const double scale = std::cbrt(n / (4.0 * asp[0] * asp[1] * asp[2]));
-  double min_ratio = kNever;
-  long sites = 4;
-  for (int d = 0; d < 3; ++d) {
-    const long cells = std::max(1L, static_cast<long>(std::ceil(scale * asp[d] - 1e-9)));
-    sites *= cells;
-    min_ratio = std::min(min_ratio, asp[d] / static_cast<double>(cells));
-  }
-  // Box edge L_d = c * asp[d] with V = c^3 prod(asp) = N pi / (6 phi); lattice constant a_d = L_d/cells.
-  // Constraint a_min / sqrt(2) >= 1 (sigma = 1): c * min_ratio >= sqrt(2).
-  const double c_min = std::sqrt(2.0) / min_ratio;
-  const double v_min = c_min * c_min * c_min * asp[0] * asp[1] * asp[2];
-  (void)sites;
-  return n * kPi / (6.0 * v_min);
 }
 
 }  // namespace
@@ -122,7 +101,7 @@ void validate(const Scene& s) {
 
   const auto& init = s.initial;
   if (init.placement == Placement::kFccMelt) {
-    const double phi_max = fcc_max_solid_fraction(s);
+    const double phi_max = fcc_layout(p.count, p.box_aspect).max_solid_fraction;
     require(p.solid_fraction <= phi_max, "particles.solid_fraction", p.solid_fraction,
             "the FCC-melt initial state reaches at most " + fmt(phi_max) +
                 " for this N and box aspect");

@@ -9,6 +9,7 @@
 
 #include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/lattice.hpp"
 #include "sim/edmd/collision_rules.hpp"
 #include "sim/edmd/event_queue.hpp"
 #include "sim/edmd/prediction.hpp"
@@ -697,31 +698,6 @@ std::unique_ptr<core::Engine> build(const core::Scene& scene, const core::Partic
       scene.restitution);
 }
 
-/// FCC sites for N particles in the scene's box (reduced units), cells per axis proportional to
-/// the box aspect, a random subset of sites occupied.
-std::vector<Vec3> fcc_positions(const core::Scene& scene, const Vec3& L, std::mt19937_64& rng) {
-  const auto n = static_cast<std::size_t>(scene.particles.count);
-  const auto& asp = scene.particles.box_aspect;
-  const double scale = std::cbrt(static_cast<double>(n) / (4.0 * asp[0] * asp[1] * asp[2]));
-  Int3 cells;
-  for (int d = 0; d < 3; ++d)
-    cells[d] = std::max(1, static_cast<int>(std::ceil(scale * asp[d] - 1e-9)));
-  const Vec3 a(L[0] / cells[0], L[1] / cells[1], L[2] / cells[2]);
-  static constexpr double kBasis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  std::vector<Vec3> sites;
-  sites.reserve(4 * static_cast<std::size_t>(cells.prod()));
-  for (int iz = 0; iz < cells[2]; ++iz)
-    for (int iy = 0; iy < cells[1]; ++iy)
-      for (int ix = 0; ix < cells[0]; ++ix)
-        for (const auto& b : kBasis) {
-          Vec3 p((ix + b[0] + 0.25) * a[0], (iy + b[1] + 0.25) * a[1], (iz + b[2] + 0.25) * a[2]);
-          sites.push_back(p - 0.5 * L);
-        }
-  std::shuffle(sites.begin(), sites.end(), rng);
-  sites.resize(n);
-  return sites;
-}
-
 std::vector<Vec3> random_positions(std::size_t n, const Vec3& L, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   std::vector<Vec3> x;
@@ -777,7 +753,8 @@ core::ParticleState initial_state(const core::Scene& scene) {
   s.image.assign(n, Int3::Zero());
   s.le_shift_x.assign(n, 0.0);
   if (scene.initial.placement == core::Placement::kFccMelt) {
-    s.x = fcc_positions(scene, L, rng);
+    s.x = core::fcc_positions(n, core::fcc_layout(scene.particles.count, scene.particles.box_aspect),
+                              L, rng);
     if (scene.initial.melt_collisions_per_particle > 0.0) {
       // Melt stage: elastic smooth spheres, no shear, Maxwellian at theta = 1 (reduced).
       core::ParticleState melt = s;

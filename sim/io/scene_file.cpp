@@ -303,11 +303,20 @@ core::Scene convert(const toml::table& root) {
   dp.gamma_n = d.quantity("gamma_n", "rate", dp.gamma_n);
   dp.gamma_s = d.quantity("gamma_s", "rate", dp.gamma_s);
   dp.hertz_kn = d.quantity("hertz_kn", "hertz_stiffness", dp.hertz_kn);
+  dp.hertz_gn_a1 = d.quantity("hertz_gn_a1", "damping", dp.hertz_gn_a1);
+  dp.hertz_gn_p1 = d.number("hertz_gn_p1", dp.hertz_gn_p1);
+  dp.hertz_gn_a2 = d.quantity("hertz_gn_a2", "damping", dp.hertz_gn_a2);
+  dp.hertz_gn_p2 = d.number("hertz_gn_p2", dp.hertz_gn_p2);
+  dp.hertz_gn_v0 = d.quantity("hertz_gn_v0", "velocity", dp.hertz_gn_v0);
+  dp.tangential_damping_ratio = d.number("tangential_damping_ratio", dp.tangential_damping_ratio);
+  dp.poisson_ratio = d.number("poisson_ratio", dp.poisson_ratio);
   dp.mu = d.number("mu", dp.mu);
   dp.dt = d.quantity("dt", "time", dp.dt);
+  dp.dt_fraction_of_tc = d.number("dt_fraction_of_tc", dp.dt_fraction_of_tc);
   dp.rtol = d.number("rtol", dp.rtol);
   dp.atol = d.number("atol", dp.atol);
   dp.skin = d.number("skin", dp.skin);
+  dp.max_overlap = d.number("max_overlap", dp.max_overlap);
   dp.threads = static_cast<int>(d.integer("threads", dp.threads));
   d.finish();
 
