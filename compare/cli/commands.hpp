@@ -12,5 +12,9 @@ const char* code_version();
 
 void add_run_command(CLI::App& app);       // run_command.cpp      (issue 2, 5)
 // COMMANDS: each area adds its declaration below this line.
+void add_validate_command(CLI::App& app);  // validate_command.cpp (issue 4)
+void add_analyze_command(CLI::App& app);   // analyze_command.cpp  (issue 4)
+void add_contact_command(CLI::App& app);   // contact_command.cpp  (issue 5, DEM)
+void add_theory_command(CLI::App& app);    // theory_command.cpp   (issue 3)
 
 }  // namespace granular::cli

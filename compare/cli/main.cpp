@@ -16,6 +16,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   granular::cli::add_run_command(app);
   // REGISTER: each area adds its add_*_command(app) call below this line.
+  granular::cli::add_validate_command(app);
+  granular::cli::add_analyze_command(app);
+  granular::cli::add_contact_command(app);
+  granular::cli::add_theory_command(app);
 
   try {
     app.parse(argc, argv);
