@@ -1,0 +1,5 @@
+# DEM benchmarks (sim/dem): throughput, and the speed-against-error study.
+granular_add_benchmark(bench_dem SOURCES bench_dem.cpp LIBS granular_dem)
+add_executable(dem_speed_error dem_speed_error.cpp)
+target_link_libraries(dem_speed_error PRIVATE granular_dem granular_warnings)
+target_include_directories(dem_speed_error PRIVATE ${PROJECT_SOURCE_DIR})

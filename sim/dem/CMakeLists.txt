@@ -1,0 +1,13 @@
+# DEM engine (issue 5). Sources are listed explicitly.
+add_library(granular_dem STATIC
+  model_params.cpp
+  dopri5.cpp
+  binary_collision.cpp
+  neighbour_list.cpp
+  initial_state.cpp
+  make_engine.cpp
+  clusters.cpp
+)
+add_library(granular::dem ALIAS granular_dem)
+target_link_libraries(granular_dem PUBLIC granular_core
+  PRIVATE SUNDIALS::arkode SUNDIALS::nvecserial Boost::headers OpenMP::OpenMP_CXX granular_warnings)

@@ -1,0 +1,763 @@
+#pragma once
+/// @file engine_impl.hpp
+/// The DEM engine template (see engine.hpp for the algorithm). Included only by
+/// make_engine.cpp, which instantiates it for each supported contact model.
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sim/core/error.hpp"
+#include "sim/dem/contact/contact_model.hpp"
+#include "sim/dem/dopri5.hpp"
+#include "sim/dem/engine.hpp"
+#include "sim/dem/model_params.hpp"
+#include "sim/dem/neighbour_list.hpp"
+
+namespace granular::dem {
+
+/// Run settings of the engine, all reduced.
+struct EngineSettings {
+  double inertia = 0.1;        ///< I = kappa/4
+  double dt = 0.0;             ///< fixed step (Verlet, fixed DP5) or initial step (adaptive)
+  bool adaptive = false;       ///< adaptive Dormand-Prince
+  double rtol = 0.0, atol = 0.0;
+  double skin = 0.3;
+  double max_overlap = 0.05;
+  int threads = 1;
+  double v_char = 1.0;         ///< characteristic impact speed used for dt (message)
+  double time_unit = 1.0;      ///< seconds per reduced time unit (messages)
+};
+
+/// Statistics of one force evaluation.
+struct ForceStats {
+  double max_overlap = 0.0;
+  std::int64_t worst_pair = -1;
+  std::int64_t new_contacts = 0;
+  std::int64_t changed = 0;  // history changes (post-step pass)
+  core::Mat3 virial = core::Mat3::Zero();
+};
+
+template <class Model>
+class Engine final : public DemEngine {
+ public:
+  using Normal = typename Model::NormalLaw;
+  static constexpr bool kSpring = Model::kHasSpring;
+  static constexpr bool kSpin = Model::kNeedsSpin;
+
+  Engine(const Model& model, const ReducedLaws& laws, const EngineSettings& settings,
+         const core::ParticleState& state)
+      : model_(model), laws_(laws), set_(settings) {
+    load_state(state);
+  }
+
+  [[nodiscard]] std::string name() const override { return "dem"; }
+  [[nodiscard]] double time() const override { return time_; }
+  [[nodiscard]] core::EngineCounters counters() const override { return counters_; }
+  void add_observer(core::Observer* o) override { observers_.push_back(o); }
+  void reset_counters() override { counters_ = {}; }
+  [[nodiscard]] double time_step() const override { return set_.dt; }
+  [[nodiscard]] std::int64_t list_builds() const override { return builds_; }
+  [[nodiscard]] double max_overlap() const override { return last_max_overlap_; }
+  [[nodiscard]] std::size_t memory_bytes() const override {
+    std::size_t b = sizeof(double) * (y_.capacity() + f_.capacity() + tq_.capacity() +
+                                      x_ref_.capacity() + ydot_.capacity() + le_shift_.capacity() +
+                                      damping_.capacity());
+    b += sizeof(std::int64_t) * list_.offsets.capacity() +
+         sizeof(std::int32_t) * list_.partner.capacity() + list_.image.capacity() +
+         active_.capacity() + sizeof(core::Int3) * image_.capacity();
+    for (const auto& v : buffers_) b += sizeof(double) * v.capacity();
+    return b;
+  }
+
+  void advance_to(double t) override {
+    if (t < time_) throw core::SimulationError("dem: advance_to(" + std::to_string(t) +
+                                               ") is before the current time " +
+                                               std::to_string(time_));
+    if (laws_.integrator == IntegratorKind::kVerlet) {
+      const double span = t - time_;
+      const double steps = std::floor(span / set_.dt + 1e-6);
+      const auto n = static_cast<std::int64_t>(steps);
+      for (std::int64_t k = 0; k < n; ++k) verlet_step(set_.dt);
+      const double rest = t - time_;
+      if (rest > 1e-6 * set_.dt) verlet_step(rest);
+      time_ = t;  // snap (removes the rounding of the accumulated steps)
+    } else {
+      while (time_ < t) dopri_step(t);
+      time_ = t;
+      dp_->reset(time_);  // ARKODE's clock snaps too (a restart starts from exactly t)
+    }
+  }
+
+  [[nodiscard]] const core::ParticleState& state() override {
+    const std::size_t n = n_;
+    auto& s = state_;
+    s.time = time_;
+    s.box.length = core::Vec3(box_.length[0], box_.length[1], box_.length[2]);
+    s.box.shear_rate = box_.shear_rate;
+    const double off = offset_at(time_);
+    double wrapped = std::fmod(off, box_.length[0]);
+    if (wrapped < 0.0) wrapped += box_.length[0];
+    s.box.le_offset = wrapped;
+    s.x.resize(n);
+    s.v.resize(n);
+    s.omega.resize(n);
+    s.image.resize(n);
+    s.le_shift_x.resize(n);
+    s.species = species_;
+    const double* y = y_.data();
+    const double lx = box_.length[0], ly = box_.length[1], lz = box_.length[2];
+    for (std::size_t i = 0; i < n; ++i) {
+      core::Vec3 x(y[i], y[n + i], y[2 * n + i]);
+      core::Vec3 v(y[3 * n + i], y[4 * n + i], y[5 * n + i]);
+      core::Int3 im = image_[i];
+      double shift = le_shift_[i];
+      const double kz = std::floor((x[2] + 0.5 * lz) / lz);
+      if (kz != 0.0) {
+        x[2] -= kz * lz;
+        x[0] -= kz * off;
+        v[0] -= kz * box_.shear_rate * lz;
+        im[2] += static_cast<std::int32_t>(kz);
+        shift += kz * off;
+      }
+      const double kx = std::floor((x[0] + 0.5 * lx) / lx);
+      x[0] -= kx * lx;
+      im[0] += static_cast<std::int32_t>(kx);
+      const double ky = std::floor((x[1] + 0.5 * ly) / ly);
+      x[1] -= ky * ly;
+      im[1] += static_cast<std::int32_t>(ky);
+      s.x[i] = x;
+      s.v[i] = v;
+      s.omega[i] = core::Vec3(y[6 * n + i], y[7 * n + i], y[8 * n + i]);
+      s.image[i] = im;
+      s.le_shift_x[i] = shift;
+    }
+    return s;
+  }
+
+  [[nodiscard]] core::Mat3 contact_virial() const override {
+    auto* self = const_cast<Engine*>(this);  // scratch buffers only; the state is not changed
+    std::vector<double> f(3 * n_), tq(3 * n_), dxi(kSpring ? 3 * list_.pairs() : 0);
+    const ForceStats st = self->template compute<contact::SpringMode::kRate, true>(
+        y_.data(), time_, f.data(), tq.data(), dxi.data(), 0.0);
+    return st.virial;
+  }
+
+  [[nodiscard]] std::vector<std::pair<std::int32_t, std::int32_t>> contacts() const override {
+    std::vector<std::pair<std::int32_t, std::int32_t>> out;
+    const ImageShifts s = ImageShifts::make(box_at(time_));
+    const double* y = y_.data();
+    const std::size_t n = n_;
+    for (std::size_t i = 0; i < n; ++i)
+      for (auto p = list_.offsets[i]; p < list_.offsets[i + 1]; ++p) {
+        const auto j = static_cast<std::size_t>(list_.partner[p]);
+        const int c = list_.image[p];
+        const double dx = y[j] - y[i] + s.x[c], dy = y[n + j] - y[n + i] + s.y[c],
+                     dz = y[2 * n + j] - y[2 * n + i] + s.z[c];
+        if (dx * dx + dy * dy + dz * dz < 1.0)
+          out.emplace_back(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j));
+      }
+    return out;
+  }
+
+  [[nodiscard]] double elastic_energy() const override {
+    const ImageShifts s = ImageShifts::make(box_at(time_));
+    const double* y = y_.data();
+    const std::size_t n = n_;
+    double e = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (auto p = list_.offsets[i]; p < list_.offsets[i + 1]; ++p) {
+        const auto j = static_cast<std::size_t>(list_.partner[p]);
+        const int c = list_.image[p];
+        const double dx = y[j] - y[i] + s.x[c], dy = y[n + j] - y[n + i] + s.y[c],
+                     dz = y[2 * n + j] - y[2 * n + i] + s.z[c];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= 1.0) continue;
+        const double d = 1.0 - std::sqrt(r2);
+        if constexpr (std::is_same_v<Normal, contact::LinearNormal>)
+          e += 0.5 * model_.normal.kn * d * d;
+        else
+          e += 0.4 * model_.normal.kn * d * d * std::sqrt(d);
+      }
+    return e;
+  }
+
+  [[nodiscard]] core::RestartExtra restart_extra() const override {
+    core::RestartExtra x;
+    x.real["dem.y"] = y_;
+    x.real["dem.f"] = f_;
+    x.real["dem.tq"] = tq_;
+    x.real["dem.damping"] = damping_;
+    x.real["dem.x_ref"] = x_ref_;
+    x.real["dem.le_shift"] = le_shift_;
+    const double h = dp_ ? dp_->last_step() : 0.0;
+    x.real["dem.scalars"] = {time_, t_ref_, offset_ref_, set_.dt, h};
+    x.integer["dem.offsets"] = list_.offsets;
+    x.integer["dem.partner"].assign(list_.partner.begin(), list_.partner.end());
+    x.integer["dem.image"].assign(list_.image.begin(), list_.image.end());
+    x.integer["dem.active"].assign(active_.begin(), active_.end());
+    auto& im = x.integer["dem.images"];
+    im.resize(3 * n_);
+    for (std::size_t i = 0; i < n_; ++i)
+      for (int d = 0; d < 3; ++d) im[3 * i + d] = image_[i][d];
+    x.integer["dem.counters"] = {counters_.events, counters_.collisions, counters_.steps,
+                                 counters_.force_evaluations, builds_};
+    return x;
+  }
+
+  void restore(const core::ParticleState& state, const core::RestartExtra& extra) override {
+    const auto it = extra.real.find("dem.y");
+    if (it == extra.real.end()) {
+      load_state(state);
+      return;
+    }
+    if (state.size() != n_)
+      throw core::SimulationError("dem: restore with " + std::to_string(state.size()) +
+                                  " particles into an engine of " + std::to_string(n_));
+    auto real = [&](const char* k) -> const std::vector<double>& {
+      const auto f = extra.real.find(k);
+      if (f == extra.real.end())
+        throw core::SimulationError(std::string("dem: restart data lacks ") + k);
+      return f->second;
+    };
+    auto integer = [&](const char* k) -> const std::vector<std::int64_t>& {
+      const auto f = extra.integer.find(k);
+      if (f == extra.integer.end())
+        throw core::SimulationError(std::string("dem: restart data lacks ") + k);
+      return f->second;
+    };
+    y_ = real("dem.y");
+    f_ = real("dem.f");
+    tq_ = real("dem.tq");
+    damping_ = real("dem.damping");
+    x_ref_ = real("dem.x_ref");
+    le_shift_ = real("dem.le_shift");
+    const auto& sc = real("dem.scalars");
+    time_ = sc.at(0);
+    t_ref_ = sc.at(1);
+    offset_ref_ = sc.at(2);
+    set_.dt = sc.at(3);
+    list_.offsets = integer("dem.offsets");
+    const auto& pa = integer("dem.partner");
+    list_.partner.assign(pa.begin(), pa.end());
+    const auto& ic = integer("dem.image");
+    list_.image.assign(ic.begin(), ic.end());
+    list_.r_list = 1.0 + set_.skin;
+    const auto& ac = integer("dem.active");
+    active_.assign(ac.begin(), ac.end());
+    const auto& im = integer("dem.images");
+    for (std::size_t i = 0; i < n_; ++i)
+      for (int d = 0; d < 3; ++d) image_[i][d] = static_cast<std::int32_t>(im.at(3 * i + d));
+    const auto& cn = integer("dem.counters");
+    counters_.events = cn.at(0);
+    counters_.collisions = cn.at(1);
+    counters_.steps = cn.at(2);
+    counters_.force_evaluations = cn.at(3);
+    builds_ = cn.at(4);
+    species_ = state.species;
+    const std::size_t want = 9 * n_ + (kSpring ? 3 * list_.pairs() : 0);
+    if (y_.size() != want || f_.size() != 3 * n_ || damping_.size() != list_.pairs())
+      throw core::SimulationError("dem: inconsistent restart data");
+    partition_rows();
+    if (laws_.integrator == IntegratorKind::kDopri5) make_dopri(sc.at(4));
+  }
+
+ private:
+  // ---- state ------------------------------------------------------------------------------
+  void load_state(const core::ParticleState& st) {
+    n_ = st.size();
+    box_.length = {st.box.length[0], st.box.length[1], st.box.length[2]};
+    box_.shear_rate = st.box.shear_rate;
+    check_box(box_, 1.0 + set_.skin);
+    time_ = st.time;
+    t_ref_ = st.time;
+    offset_ref_ = wrap_offset(st.box.le_offset);
+    y_.assign(9 * n_, 0.0);
+    for (std::size_t i = 0; i < n_; ++i)
+      for (int d = 0; d < 3; ++d) {
+        y_[d * n_ + i] = st.x[i][d];
+        y_[(3 + d) * n_ + i] = st.v[i][d];
+        y_[(6 + d) * n_ + i] = st.omega.empty() ? 0.0 : st.omega[i][d];
+      }
+    image_ = st.image.empty() ? std::vector<core::Int3>(n_, core::Int3::Zero()) : st.image;
+    le_shift_ = st.le_shift_x.empty() ? std::vector<double>(n_, 0.0) : st.le_shift_x;
+    species_ = st.species.empty() ? std::vector<std::uint8_t>(n_, 0) : st.species;
+    list_ = {};
+    active_.clear();
+    damping_.clear();
+    f_.assign(3 * n_, 0.0);
+    tq_.assign(3 * n_, 0.0);
+    rebuild();
+    if (laws_.integrator == IntegratorKind::kVerlet) {
+      // Initial forces (no history yet: contacts present at t0 start here).
+      const ForceStats st0 = compute<contact::SpringMode::kStep, false>(
+          y_.data(), time_, f_.data(), tq_.data(), nullptr, 0.0);
+      counters_.collisions += st0.new_contacts;
+      ++counters_.force_evaluations;
+    } else {
+      (void)update_history();
+      make_dopri(0.0);
+    }
+  }
+
+  [[nodiscard]] double wrap_offset(double d) const {
+    const double lx = box_.length[0];
+    return d - lx * std::floor(d / lx + 0.5);  // into [-Lx/2, Lx/2)
+  }
+  [[nodiscard]] double offset_at(double t) const {
+    return offset_ref_ + box_.shear_rate * box_.length[2] * (t - t_ref_);
+  }
+  [[nodiscard]] LeBox box_at(double t) const {
+    LeBox b = box_;
+    b.offset = offset_at(t);
+    return b;
+  }
+
+  // ---- neighbour list ---------------------------------------------------------------------
+  /// Wraps positions (LE-aware), rebuilds the list and carries the history over by (i, j).
+  void rebuild() {
+    const std::size_t n = n_;
+    const double lx = box_.length[0], ly = box_.length[1], lz = box_.length[2];
+    const double off = wrap_offset(offset_at(time_));
+    double* y = y_.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      double& x = y[i];
+      double& yy = y[n + i];
+      double& z = y[2 * n + i];
+      const double kz = std::floor((z + 0.5 * lz) / lz);
+      if (kz != 0.0) {
+        z -= kz * lz;
+        x -= kz * off;
+        y[3 * n + i] -= kz * box_.shear_rate * lz;
+        image_[i][2] += static_cast<std::int32_t>(kz);
+        le_shift_[i] += kz * off;
+      }
+      const double kx = std::floor((x + 0.5 * lx) / lx);
+      x -= kx * lx;
+      image_[i][0] += static_cast<std::int32_t>(kx);
+      const double ky = std::floor((yy + 0.5 * ly) / ly);
+      yy -= ky * ly;
+      image_[i][1] += static_cast<std::int32_t>(ky);
+    }
+    offset_ref_ = off;
+    t_ref_ = time_;
+    LeBox b = box_;
+    b.offset = off;
+    NeighbourList fresh = NeighbourList::build(y, y + n, y + 2 * n, n, b, 1.0 + set_.skin);
+    // History transfer: rows are sorted by partner, so merge old and new rows.
+    const std::size_t np = fresh.pairs();
+    std::vector<std::uint8_t> act(np, 0);
+    std::vector<double> damp(np, 0.0);
+    std::vector<double> xi(kSpring ? 3 * np : 0, 0.0);
+    const std::size_t op = list_.pairs();
+    if (!list_.offsets.empty()) {
+      for (std::size_t i = 0; i < n; ++i) {
+        auto a = list_.offsets[i];
+        const auto ae = list_.offsets[i + 1];
+        for (auto p = fresh.offsets[i]; p < fresh.offsets[i + 1]; ++p) {
+          while (a < ae && list_.partner[a] < fresh.partner[p]) ++a;
+          if (a < ae && list_.partner[a] == fresh.partner[p] && active_[a]) {
+            act[p] = 1;
+            damp[p] = damping_[a];
+            if constexpr (kSpring)
+              for (int d = 0; d < 3; ++d) xi[d * np + p] = y_[9 * n + d * op + a];
+          }
+        }
+      }
+    }
+    list_ = std::move(fresh);
+    active_ = std::move(act);
+    damping_ = std::move(damp);
+    y_.resize(9 * n);
+    if constexpr (kSpring) y_.insert(y_.end(), xi.begin(), xi.end());
+    x_ref_.assign(y_.begin(), y_.begin() + static_cast<std::ptrdiff_t>(3 * n));
+    ++builds_;
+    partition_rows();
+  }
+
+  void partition_rows() {
+    const int t = set_.threads;
+    bounds_.assign(static_cast<std::size_t>(t) + 1, 0);
+    const auto total = static_cast<double>(list_.pairs());
+    std::size_t row = 0;
+    for (int k = 1; k < t; ++k) {
+      const auto target = static_cast<std::int64_t>(total * k / t);
+      while (row < n_ && list_.offsets[row] < target) ++row;
+      bounds_[static_cast<std::size_t>(k)] = row;
+    }
+    bounds_[static_cast<std::size_t>(t)] = n_;
+    buffers_.resize(static_cast<std::size_t>(t > 1 ? t : 0));
+    for (auto& b : buffers_) b.assign(6 * n_, 0.0);
+  }
+
+  /// Largest non-affine displacement since the last build, squared (NaN-safe: +inf).
+  [[nodiscard]] double max_displacement2(const double* y, double t) const {
+    const std::size_t n = n_;
+    const double shear_t = box_.shear_rate * (t - t_ref_);
+    double m = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dx = y[i] - x_ref_[i] - shear_t * x_ref_[2 * n + i];
+      const double dy = y[n + i] - x_ref_[n + i], dz = y[2 * n + i] - x_ref_[2 * n + i];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (!(d2 <= m)) m = std::isfinite(d2) ? d2 : std::numeric_limits<double>::infinity();
+    }
+    return m;
+  }
+  [[nodiscard]] bool list_invalid(double dmax, double t) const {
+    return 2.0 * dmax + box_.shear_rate * (1.0 + set_.skin) * (t - t_ref_) >= set_.skin;
+  }
+
+  // ---- forces -----------------------------------------------------------------------------
+  /// One force evaluation at positions/velocities y and time t. kStep: velocity Verlet (the
+  /// history in active_/damping_/y's spring block is updated, dt = step). kRate: ODE stage
+  /// (history read only, d xi/dt into dxi). kVirial also sums r_ij (x) F_ij.
+  template <contact::SpringMode M, bool kVirial>
+  ForceStats compute(const double* y, double t, double* f, double* tq, double* dxi, double dt) {
+    const std::size_t n = n_;
+    const std::size_t np = list_.pairs();
+    const ImageShifts sh = ImageShifts::make(box_at(t));
+    const int nt = set_.threads;
+    std::vector<ForceStats> stats(static_cast<std::size_t>(nt));
+    double* xi_store = const_cast<double*>(y) + 9 * n;  // kStep writes springs in place
+#pragma omp parallel num_threads(nt)
+    {
+      const int tid = omp_get_thread_num();
+      double* out_f = nt == 1 ? f : buffers_[static_cast<std::size_t>(tid)].data();
+      double* out_t = nt == 1 ? tq : buffers_[static_cast<std::size_t>(tid)].data() + 3 * n;
+      std::fill(out_f, out_f + 3 * n, 0.0);
+      if constexpr (kSpin) std::fill(out_t, out_t + 3 * n, 0.0);
+      ForceStats& st = stats[static_cast<std::size_t>(tid)];
+      const std::size_t r0 = bounds_[static_cast<std::size_t>(tid)];
+      const std::size_t r1 = bounds_[static_cast<std::size_t>(tid) + 1];
+      const double *px = y, *py = y + n, *pz = y + 2 * n;
+      const double *pvx = y + 3 * n, *pvy = y + 4 * n, *pvz = y + 5 * n;
+      const double *pwx = y + 6 * n, *pwy = y + 7 * n, *pwz = y + 8 * n;
+      double *fx = out_f, *fy = out_f + n, *fz = out_f + 2 * n;
+      double *tx = out_t, *ty = out_t + n, *tz = out_t + 2 * n;
+      const std::int32_t* partner = list_.partner.data();
+      const std::uint8_t* image = list_.image.data();
+      for (std::size_t i = r0; i < r1; ++i) {
+        const double xi_ = px[i], yi = py[i], zi = pz[i];
+        double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+        const auto pe = list_.offsets[i + 1];
+        for (auto p = list_.offsets[i]; p < pe; ++p) {
+          const auto j = static_cast<std::size_t>(partner[p]);
+          const int c = image[p];
+          const double dx = px[j] + sh.x[c] - xi_;
+          const double dy = py[j] + sh.y[c] - yi;
+          const double dz = pz[j] + sh.z[c] - zi;
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 >= 1.0) {
+            if constexpr (M == contact::SpringMode::kStep) {
+              if (active_[p]) {
+                active_[p] = 0;
+                if constexpr (kSpring)
+                  for (int d = 0; d < 3; ++d) xi_store[d * np + p] = 0.0;
+              }
+            } else if constexpr (kSpring) {
+              for (int d = 0; d < 3; ++d) dxi[d * np + p] = 0.0;
+            }
+            continue;
+          }
+          const double r = std::sqrt(r2);
+          const double inv = 1.0 / r;
+          const core::Vec3 k(dx * inv, dy * inv, dz * inv);
+          const double delta = 1.0 - r;
+          core::Vec3 v(pvx[i] - pvx[j] - sh.vx[c], pvy[i] - pvy[j], pvz[i] - pvz[j]);
+          if constexpr (kSpin) {
+            const core::Vec3 ws(pwx[i] + pwx[j], pwy[i] + pwy[j], pwz[i] + pwz[j]);
+            v -= 0.5 * k.cross(ws);
+          }
+          double g;
+          if (active_[p]) {
+            g = damping_[p];
+          } else {
+            g = model_.normal.impact_damping(k.dot(v));
+            if constexpr (M == contact::SpringMode::kStep) {
+              active_[p] = 1;
+              damping_[p] = g;
+              ++st.new_contacts;
+            }
+          }
+          core::Vec3 xi0 = core::Vec3::Zero();
+          if constexpr (kSpring)
+            xi0 = core::Vec3(xi_store[p], xi_store[np + p], xi_store[2 * np + p]);
+          const contact::PairForce pf = model_.template evaluate<M>(k, delta, v, g, xi0, dt);
+          if constexpr (kSpring) {
+            if constexpr (M == contact::SpringMode::kStep) {
+              for (int d = 0; d < 3; ++d) xi_store[d * np + p] = pf.xi[d];
+            } else {
+              for (int d = 0; d < 3; ++d) dxi[d * np + p] = pf.xi[d];
+            }
+          }
+          // Force on j: F_n k - F_t; on i: the opposite.
+          const double fjx = pf.fn * k[0] - pf.ft[0];
+          const double fjy = pf.fn * k[1] - pf.ft[1];
+          const double fjz = pf.fn * k[2] - pf.ft[2];
+          fxi -= fjx;
+          fyi -= fjy;
+          fzi -= fjz;
+          fx[j] += fjx;
+          fy[j] += fjy;
+          fz[j] += fjz;
+          if constexpr (kSpin) {
+            const core::Vec3 tau = 0.5 * k.cross(pf.ft);
+            txi += tau[0];
+            tyi += tau[1];
+            tzi += tau[2];
+            tx[j] += tau[0];
+            ty[j] += tau[1];
+            tz[j] += tau[2];
+          }
+          if constexpr (kVirial) {
+            const core::Vec3 d(dx, dy, dz), fj(fjx, fjy, fjz);
+            st.virial += d * fj.transpose();
+          }
+          if (delta > st.max_overlap) {
+            st.max_overlap = delta;
+            st.worst_pair = p;
+          }
+        }
+        fx[i] += fxi;
+        fy[i] += fyi;
+        fz[i] += fzi;
+        if constexpr (kSpin) {
+          tx[i] += txi;
+          ty[i] += tyi;
+          tz[i] += tzi;
+        }
+      }
+      if (nt > 1) {
+#pragma omp barrier
+        // Sum the thread buffers in thread order (fixed): reproducible for a fixed count.
+        const std::size_t len = kSpin ? 6 * n : 3 * n;
+        const std::size_t chunk = (len + static_cast<std::size_t>(nt) - 1) / static_cast<std::size_t>(nt);
+        const std::size_t a = std::min(len, chunk * static_cast<std::size_t>(tid));
+        const std::size_t b = std::min(len, a + chunk);
+        for (std::size_t q = a; q < b; ++q) {
+          double s = 0.0;
+          for (int u = 0; u < nt; ++u) s += buffers_[static_cast<std::size_t>(u)][q];
+          if (q < 3 * n)
+            f[q] = s;
+          else
+            tq[q - 3 * n] = s;
+        }
+      }
+    }
+    if constexpr (!kSpin) std::fill(tq, tq + 3 * n, 0.0);
+    ForceStats total;
+    for (const auto& s : stats) {
+      if (s.max_overlap > total.max_overlap) {
+        total.max_overlap = s.max_overlap;
+        total.worst_pair = s.worst_pair;
+      }
+      total.new_contacts += s.new_contacts;
+      if constexpr (kVirial) total.virial += s.virial;
+    }
+    last_max_overlap_ = total.max_overlap;
+    return total;
+  }
+
+  /// After an accepted Dormand-Prince step: start new contacts (G_n from the current normal
+  /// speed), clear ended ones, project springs onto the Coulomb cone. Returns the statistics;
+  /// changed > 0 when the right-hand side or y changed.
+  ForceStats update_history() {
+    const std::size_t n = n_;
+    const std::size_t np = list_.pairs();
+    const ImageShifts sh = ImageShifts::make(box_at(time_));
+    double* y = y_.data();
+    double* xs = y + 9 * n;
+    ForceStats st;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (auto p = list_.offsets[i]; p < list_.offsets[i + 1]; ++p) {
+        const auto j = static_cast<std::size_t>(list_.partner[p]);
+        const int c = list_.image[p];
+        const double dx = y[j] + sh.x[c] - y[i], dy = y[n + j] + sh.y[c] - y[n + i],
+                     dz = y[2 * n + j] + sh.z[c] - y[2 * n + i];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= 1.0) {
+          if (active_[p]) {
+            active_[p] = 0;
+            ++st.changed;
+            if constexpr (kSpring)
+              for (int d = 0; d < 3; ++d) xs[d * np + p] = 0.0;
+          }
+          continue;
+        }
+        const double r = std::sqrt(r2);
+        const core::Vec3 k(dx / r, dy / r, dz / r);
+        const double delta = 1.0 - r;
+        if (delta > st.max_overlap) {
+          st.max_overlap = delta;
+          st.worst_pair = p;
+        }
+        core::Vec3 v(y[3 * n + i] - y[3 * n + j] - sh.vx[c], y[4 * n + i] - y[4 * n + j],
+                     y[5 * n + i] - y[5 * n + j]);
+        if constexpr (kSpin) {
+          const core::Vec3 ws(y[6 * n + i] + y[6 * n + j], y[7 * n + i] + y[7 * n + j],
+                              y[8 * n + i] + y[8 * n + j]);
+          v -= 0.5 * k.cross(ws);
+        }
+        if (!active_[p]) {
+          active_[p] = 1;
+          damping_[p] = model_.normal.impact_damping(k.dot(v));
+          ++st.new_contacts;
+          ++st.changed;
+        }
+        if constexpr (kSpring) {
+          const core::Vec3 xi0(xs[p], xs[np + p], xs[2 * np + p]);
+          const auto pf = model_.template evaluate<contact::SpringMode::kStep>(
+              k, delta, v, damping_[p], xi0, 0.0);
+          if (pf.xi != xi0) {
+            for (int d = 0; d < 3; ++d) xs[d * np + p] = pf.xi[d];
+            ++st.changed;
+          }
+        }
+      }
+    }
+    last_max_overlap_ = st.max_overlap;
+    return st;
+  }
+
+  // ---- integrators ------------------------------------------------------------------------
+  void verlet_step(double h) {
+    const std::size_t n = n_;
+    double* y = y_.data();
+    const double hh = 0.5 * h, inv_i = 1.0 / set_.inertia;
+    for (std::size_t q = 0; q < 3 * n; ++q) {
+      y[3 * n + q] += hh * f_[q];
+      y[q] += h * y[3 * n + q];
+    }
+    if constexpr (kSpin)
+      for (std::size_t q = 0; q < 3 * n; ++q) y[6 * n + q] += hh * inv_i * tq_[q];
+    const double t_new = time_ + h;
+    const double d2 = max_displacement2(y, t_new);
+    if (!std::isfinite(d2)) fail_non_finite(t_new);
+    time_ = t_new;
+    if (list_invalid(std::sqrt(d2), t_new)) rebuild();
+    y = y_.data();
+    const ForceStats st = compute<contact::SpringMode::kStep, false>(y, t_new, f_.data(),
+                                                                      tq_.data(), nullptr, h);
+    for (std::size_t q = 0; q < 3 * n; ++q) y[3 * n + q] += hh * f_[q];
+    if constexpr (kSpin)
+      for (std::size_t q = 0; q < 3 * n; ++q) y[6 * n + q] += hh * inv_i * tq_[q];
+    ++counters_.steps;
+    ++counters_.events;
+    ++counters_.force_evaluations;
+    counters_.collisions += st.new_contacts;
+    check_overlap(st);
+  }
+
+  void make_dopri(double h_restart) {
+    ydot_.resize(y_.size());
+    const double h0 = h_restart > 0.0 ? h_restart : set_.dt;
+    dp_ = std::make_unique<Dopri5>(
+        y_.size(), y_.data(), time_,
+        [this](double t, const double* yy, double* yd) { rhs(t, yy, yd); },
+        set_.adaptive ? 0.0 : set_.dt, set_.rtol, set_.atol, h0);
+  }
+
+  void rhs(double t, const double* y, double* yd) {
+    const std::size_t n = n_;
+    ++counters_.force_evaluations;
+    std::copy(y + 3 * n, y + 6 * n, yd);
+    (void)compute<contact::SpringMode::kRate, false>(y, t, yd + 3 * n, yd + 6 * n,
+                                                       kSpring ? yd + 9 * n : nullptr, 0.0);
+    if constexpr (kSpin) {
+      const double inv_i = 1.0 / set_.inertia;
+      for (std::size_t q = 0; q < 3 * n; ++q) yd[6 * n + q] *= inv_i;
+    }
+  }
+
+  void dopri_step(double t_stop) {
+    // The list must stay valid at every stage of the coming step: margin of 1.5 h max|c|.
+    const std::size_t n = n_;
+    double h = set_.adaptive ? dp_->last_step() : set_.dt;
+    if (!(h > 0.0)) h = set_.dt;
+    h = std::min(h, t_stop - time_);
+    double vmax2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double cx = y_[3 * n + i] - box_.shear_rate * y_[2 * n + i];
+      const double c2 = cx * cx + y_[4 * n + i] * y_[4 * n + i] + y_[5 * n + i] * y_[5 * n + i];
+      vmax2 = std::max(vmax2, c2);
+    }
+    const double d = std::sqrt(max_displacement2(y_.data(), time_)) + 1.5 * h * std::sqrt(vmax2);
+    if (!std::isfinite(d)) fail_non_finite(time_);
+    if (list_invalid(d, time_ + h)) {
+      rebuild();
+      dp_->resize(y_.size(), y_.data(), time_);
+      ydot_.resize(y_.size());
+    }
+    // Fixed steps: never let the stop time clip a full step (the step size must not depend on
+    // where the caller's sample times fall); only the last, partial step is clipped.
+    const double stop = set_.adaptive || t_stop - time_ < set_.dt * (1.0 + 1e-9)
+                            ? t_stop
+                            : time_ + set_.dt * (1.0 + 1e-6);
+    time_ = dp_->step(stop);
+    ++counters_.steps;
+    ++counters_.events;
+    const ForceStats st = update_history();
+    counters_.collisions += st.new_contacts;
+    // Always restart from y_n: ARKODE then never reuses a stage value computed before the
+    // history changed, and a restart reproduces the same operations (bit-exact restarts).
+    dp_->reset(time_);
+    check_overlap(st);
+  }
+
+  // ---- failures ---------------------------------------------------------------------------
+  [[nodiscard]] std::string dt_advice() const {
+    const double tc = contact_time_estimate(laws_, std::max(set_.v_char, 1e-6));
+    std::ostringstream m;
+    m.precision(3);
+    m << "the time step dt = " << set_.dt * set_.time_unit << " s is too large for the contact "
+      << "stiffness (binary contact time t_c ~ " << tc * set_.time_unit << " s at V ~ "
+      << set_.v_char << " sigma/t_u); use dem.dt <= " << std::min(tc / 50.0, 0.25 * set_.dt) * set_.time_unit
+      << " s (e.g. t_c/100 = " << tc / 100.0 * set_.time_unit << " s)";
+    return m.str();
+  }
+  void check_overlap(const ForceStats& st) const {
+    if (st.max_overlap <= set_.max_overlap) return;
+    std::int64_t i = 0;
+    while (list_.offsets[static_cast<std::size_t>(i) + 1] <= st.worst_pair) ++i;
+    std::ostringstream m;
+    m.precision(4);
+    m << "dem: overlap " << st.max_overlap << " sigma between particles " << i << " and "
+      << list_.partner[static_cast<std::size_t>(st.worst_pair)] << " at t = " << time_
+      << " exceeds dem.max_overlap = " << set_.max_overlap << ": " << dt_advice();
+    throw core::SimulationError(m.str());
+  }
+  [[noreturn]] void fail_non_finite(double t) const {
+    throw core::SimulationError("dem: non-finite positions at t = " + std::to_string(t) + ": " +
+                                dt_advice());
+  }
+
+  Model model_;
+  ReducedLaws laws_;
+  EngineSettings set_;
+  std::size_t n_ = 0;
+  LeBox box_;
+  double time_ = 0.0, t_ref_ = 0.0, offset_ref_ = 0.0;
+  std::vector<double> y_, f_, tq_, x_ref_, ydot_;
+  std::vector<double> le_shift_;
+  std::vector<core::Int3> image_;
+  std::vector<std::uint8_t> species_;
+  NeighbourList list_;
+  std::vector<std::uint8_t> active_;
+  std::vector<double> damping_;
+  std::vector<std::size_t> bounds_;
+  std::vector<std::vector<double>> buffers_;
+  std::unique_ptr<Dopri5> dp_;
+  core::EngineCounters counters_;
+  std::int64_t builds_ = 0;
+  double last_max_overlap_ = 0.0;
+  std::vector<core::Observer*> observers_;
+  core::ParticleState state_;
+};
+
+}  // namespace granular::dem

@@ -1,0 +1,86 @@
+/// @file make_engine.cpp
+/// The one place where the scene's DEM choices become template parameters. Supported
+/// instantiations: {LinearNormal, HertzNormal} x {NoTangential, ViscousCoulomb,
+/// ImpactViscousCoulomb, MindlinSpring}; the integrator is chosen at run time (per step, not
+/// per pair).
+#include "sim/dem/make_engine.hpp"
+
+#include <cmath>
+
+#include "sim/core/error.hpp"
+#include "sim/dem/engine_impl.hpp"
+#include "sim/dem/initial_state.hpp"
+
+namespace granular::dem {
+namespace {
+
+using namespace contact;
+
+template <class Normal, class Tangential>
+std::unique_ptr<core::Engine> build(const Normal& normal, const Tangential& tangential,
+                                    const ReducedLaws& laws, const EngineSettings& set,
+                                    const core::ParticleState& state) {
+  using M = ContactModel<Normal, Tangential>;
+  return std::make_unique<Engine<M>>(M{normal, tangential}, laws, set, state);
+}
+
+template <class Normal>
+std::unique_ptr<core::Engine> with_tangential(const Normal& normal, const ReducedLaws& laws,
+                                              const EngineSettings& set,
+                                              const core::ParticleState& state) {
+  switch (laws.tangential_kind) {
+    case TangentialKind::kNone: return build(normal, NoTangential{}, laws, set, state);
+    case TangentialKind::kViscousCoulomb: return build(normal, laws.viscous, laws, set, state);
+    case TangentialKind::kEq20: return build(normal, laws.eq20, laws, set, state);
+    case TangentialKind::kMindlin: return build(normal, laws.mindlin, laws, set, state);
+  }
+  throw core::SceneError("dem.tangential_model", "?", "unknown");
+}
+
+/// Characteristic impact speed (reduced): twice the largest peculiar speed, at least 5 sigma
+/// gamma_dot (dense sheared flows reach T* ~ 1), floor 1e-3.
+double characteristic_speed(const core::ParticleState& s) {
+  double c2 = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    core::Vec3 c = s.v[i];
+    c[0] -= s.box.shear_rate * s.x[i][2];
+    c2 = std::max(c2, c.squaredNorm());
+  }
+  return std::max({2.0 * std::sqrt(c2), 5.0 * s.box.shear_rate, 1e-3});
+}
+
+}  // namespace
+
+std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
+                                          const core::ParticleState& state) {
+  const core::UnitSystem u = core::reduced_units(scene);
+  const ReducedLaws laws = reduce(scene.dem, u);
+  EngineSettings set;
+  set.inertia = scene.particles.kappa / 4.0;
+  set.skin = scene.dem.skin;
+  set.max_overlap = scene.dem.max_overlap;
+  set.threads = scene.dem.threads;
+  set.time_unit = u.time;
+  set.v_char = characteristic_speed(state);
+  set.adaptive = laws.integrator == IntegratorKind::kDopri5 && scene.dem.rtol > 0.0;
+  set.rtol = scene.dem.rtol;
+  set.atol = scene.dem.atol > 0.0 ? scene.dem.atol : scene.dem.rtol * 1e-3;
+  if (scene.dem.dt > 0.0) {
+    set.dt = scene.dem.dt / u.time;
+  } else {
+    set.dt = contact_time_estimate(laws, set.v_char) / scene.dem.dt_fraction_of_tc;
+  }
+  // Land on the sample times with whole steps.
+  const double si = scene.output.sample_interval / u.time;
+  if (si > 0.0 && !set.adaptive && si > set.dt) set.dt = si / std::ceil(si / set.dt - 1e-9);
+  if (laws.normal_kind == NormalKind::kLinear)
+    return with_tangential(laws.linear, laws, set, state);
+  return with_tangential(laws.hertz, laws, set, state);
+}
+
+std::unique_ptr<core::Engine> make_engine(const core::Scene& scene, std::uint64_t seed) {
+  validate_params(scene.dem);
+  return make_engine(scene, initial_state(scene, seed));
+}
+
+}  // namespace granular::dem

@@ -1,0 +1,127 @@
+#include "sim/dem/model_params.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "sim/core/error.hpp"
+
+namespace granular::dem {
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+void require(bool ok, const std::string& key, double v, const std::string& allowed) {
+  if (!ok) throw core::SceneError("dem." + key, fmt(v), allowed);
+}
+
+NormalKind parse_normal(const std::string& s) {
+  if (s == "linear") return NormalKind::kLinear;
+  if (s == "hertz") return NormalKind::kHertz;
+  throw core::SceneError("dem.normal_model", "\"" + s + "\"", "one of \"linear\", \"hertz\"");
+}
+
+TangentialKind parse_tangential(const std::string& s) {
+  if (s == "none") return TangentialKind::kNone;
+  if (s == "viscous_coulomb") return TangentialKind::kViscousCoulomb;
+  if (s == "eq20") return TangentialKind::kEq20;
+  if (s == "mindlin") return TangentialKind::kMindlin;
+  throw core::SceneError("dem.tangential_model", "\"" + s + "\"",
+                         "one of \"none\", \"viscous_coulomb\", \"eq20\", \"mindlin\"");
+}
+
+IntegratorKind parse_integrator(const std::string& s) {
+  if (s == "verlet") return IntegratorKind::kVerlet;
+  if (s == "dopri5") return IntegratorKind::kDopri5;
+  throw core::SceneError("dem.integrator", "\"" + s + "\"", "one of \"verlet\", \"dopri5\"");
+}
+
+}  // namespace
+
+void validate_params(const core::DemParams& p) {
+  (void)parse_normal(p.normal_model);
+  (void)parse_tangential(p.tangential_model);
+  (void)parse_integrator(p.integrator);
+  require(p.kn > 0.0 && std::isfinite(p.kn), "kn", p.kn, "must be > 0 kg/s^2");
+  require(p.gamma_n >= 0.0 && std::isfinite(p.gamma_n), "gamma_n", p.gamma_n, "must be >= 0 1/s");
+  require(p.gamma_s >= 0.0 && std::isfinite(p.gamma_s), "gamma_s", p.gamma_s, "must be >= 0 1/s");
+  require(p.hertz_kn > 0.0 && std::isfinite(p.hertz_kn), "hertz_kn", p.hertz_kn,
+          "must be > 0 Pa m^(1/2)");
+  require(std::isfinite(p.hertz_gn_a1), "hertz_gn_a1", p.hertz_gn_a1, "must be finite");
+  require(std::isfinite(p.hertz_gn_a2), "hertz_gn_a2", p.hertz_gn_a2, "must be finite");
+  require(p.hertz_gn_p1 >= 0.0 && p.hertz_gn_p1 <= 10.0, "hertz_gn_p1", p.hertz_gn_p1,
+          "allowed range [0, 10]");
+  require(p.hertz_gn_p2 >= 0.0 && p.hertz_gn_p2 <= 10.0, "hertz_gn_p2", p.hertz_gn_p2,
+          "allowed range [0, 10]");
+  require(p.hertz_gn_v0 > 0.0, "hertz_gn_v0", p.hertz_gn_v0, "must be > 0 m/s");
+  require(p.tangential_damping_ratio >= 0.0, "tangential_damping_ratio",
+          p.tangential_damping_ratio, "must be >= 0");
+  require(p.poisson_ratio >= 0.0 && p.poisson_ratio < 0.5, "poisson_ratio", p.poisson_ratio,
+          "allowed range [0, 0.5)");
+  require(p.mu >= 0.0 && std::isfinite(p.mu), "mu", p.mu, "must be >= 0");
+  require(p.dt >= 0.0 && std::isfinite(p.dt), "dt", p.dt, "must be >= 0 s (0: automatic)");
+  require(p.dt_fraction_of_tc >= 1.0, "dt_fraction_of_tc", p.dt_fraction_of_tc, "must be >= 1");
+  require(p.rtol >= 0.0 && p.rtol < 1.0, "rtol", p.rtol, "allowed range [0, 1) (0: fixed step)");
+  require(p.atol >= 0.0, "atol", p.atol, "must be >= 0");
+  require(p.skin > 0.0 && p.skin <= 2.0, "skin", p.skin, "allowed range (0, 2] sigma");
+  require(p.max_overlap > 0.0 && p.max_overlap < 1.0, "max_overlap", p.max_overlap,
+          "allowed range (0, 1) sigma");
+  require(p.threads >= 1 && p.threads <= 1024, "threads", p.threads, "allowed range [1, 1024]");
+  const auto t = parse_tangential(p.tangential_model);
+  require(t == TangentialKind::kNone || p.mu > 0.0, "mu", p.mu,
+          "a frictional tangential_model needs mu > 0 (use \"none\" for smooth spheres)");
+}
+
+ReducedLaws reduce(const core::DemParams& p, const core::UnitSystem& u) {
+  validate_params(p);
+  ReducedLaws r;
+  r.normal_kind = parse_normal(p.normal_model);
+  r.tangential_kind = parse_tangential(p.tangential_model);
+  r.integrator = parse_integrator(p.integrator);
+  const double t2m = u.time * u.time / u.mass;
+  r.linear.kn = p.kn * t2m;
+  r.linear.c = 0.5 * p.gamma_n * u.time;
+  r.hertz.kn = p.hertz_kn * std::sqrt(u.length) * t2m;
+  r.hertz.damping.a1 = p.hertz_gn_a1 * u.time / u.mass;
+  r.hertz.damping.a2 = p.hertz_gn_a2 * u.time / u.mass;
+  r.hertz.damping.p1 = p.hertz_gn_p1;
+  r.hertz.damping.p2 = p.hertz_gn_p2;
+  r.hertz.damping.v0 = p.hertz_gn_v0 * u.time / u.length;
+  r.viscous.eta = 0.5 * p.gamma_s * u.time;
+  r.viscous.mu = p.mu;
+  r.eq20.ratio = p.tangential_damping_ratio;
+  r.eq20.mu = p.mu;
+  r.mindlin.kt_ratio = contact::mindlin_stiffness_ratio(p.poisson_ratio);
+  r.mindlin.damping_ratio = p.tangential_damping_ratio;
+  r.mindlin.mu = p.mu;
+  return r;
+}
+
+double contact_time_estimate(const ReducedLaws& laws, double v, double reduced_mass) {
+  if (laws.normal_kind == NormalKind::kLinear) {
+    const auto c = contact::linear_kelvin_collision(laws.linear.kn, laws.linear.c, reduced_mass);
+    // Overdamped: the relevant time scale is the elastic half period.
+    if (!std::isfinite(c.contact_time))
+      return core::kPi * std::sqrt(reduced_mass / laws.linear.kn);
+    return c.contact_time;
+  }
+  return contact::hertz_collision(reduced_mass, laws.hertz.kn, v).contact_time;
+}
+
+std::string to_string(NormalKind k) { return k == NormalKind::kLinear ? "linear" : "hertz"; }
+std::string to_string(TangentialKind k) {
+  switch (k) {
+    case TangentialKind::kNone: return "none";
+    case TangentialKind::kViscousCoulomb: return "viscous_coulomb";
+    case TangentialKind::kEq20: return "eq20";
+    case TangentialKind::kMindlin: return "mindlin";
+  }
+  return "?";
+}
+std::string to_string(IntegratorKind k) { return k == IntegratorKind::kVerlet ? "verlet" : "dopri5"; }
+
+}  // namespace granular::dem
