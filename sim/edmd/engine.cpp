@@ -49,6 +49,9 @@ struct PendingEvent {
   std::int8_t transit_kind = -1;  ///< 2*d + (up ? 1 : 0) for axis d, 6/7 for strip -/+
 };
 
+/// Events per particle between two re-sorts of the particle slots by cell.
+constexpr double kReorderEvents = 20.0;
+
 constexpr std::int8_t kStripDown = 6;
 constexpr std::int8_t kStripUp = 7;
 
@@ -64,10 +67,21 @@ class EdmdEngine final : public core::Engine {
   [[nodiscard]] double time() const override { return time_; }
   [[nodiscard]] core::EngineCounters counters() const override { return counters_; }
   void add_observer(core::Observer* o) override { observers_.push_back(o); }
-  void reset_counters() override { counters_ = {}; }
+  void reset_counters() override {
+    counters_ = {};
+    next_reorder_ = static_cast<std::int64_t>(kReorderEvents * static_cast<double>(n_)) + 1;
+  }
 
   void advance_to(double t_end) override {
     while (queue_.top_key() <= t_end) {
+      if (counters_.events >= next_reorder_) {
+        // Periodic re-sort of the slots by cell (memory locality), every kReorderEvents events
+        // per particle: deterministic, and restored identically from a checkpoint.
+        time_ = now_;
+        const core::ParticleState snapshot = state();
+        restore(snapshot, restart_extra());
+        continue;
+      }
       const std::size_t i = queue_.top();
       const PendingEvent& ev = events_[i];
       ++counters_.events;
@@ -94,13 +108,14 @@ class EdmdEngine final : public core::Engine {
   const core::ParticleState& state() override {
     sync_.time = time_;
     sync_.box.le_offset = offset(time_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      sync_.x[i] = body_[i].x + body_[i].v * (time_ - body_[i].t);
-      sync_.v[i] = body_[i].v;
-      if constexpr (kRough) sync_.omega[i] = spin_[i];
+    for (std::size_t k = 0; k < n_; ++k) {
+      const std::size_t i = id_[k];
+      sync_.x[i] = body_[k].x + body_[k].v * (time_ - body_[k].t);
+      sync_.v[i] = body_[k].v;
+      if constexpr (kRough) sync_.omega[i] = spin_[k];
+      sync_.image[i] = image_[k];
+      sync_.le_shift_x[i] = le_shift_[k];
     }
-    sync_.image = image_;
-    sync_.le_shift_x = le_shift_;
     return sync_;
   }
 
@@ -109,10 +124,17 @@ class EdmdEngine final : public core::Engine {
     e.integer["counters"] = {counters_.events,         counters_.collisions,
                              counters_.cell_crossings, counters_.invalid_events,
                              counters_.regularised,    counters_.rapid};
-    e.real["t_last_collision"] = t_last_coll_;
+    std::vector<double> t_last(n_);
+    for (std::size_t k = 0; k < n_; ++k) t_last[id_[k]] = t_last_coll_[k];
+    e.real["t_last_collision"] = std::move(t_last);
     return e;
   }
 
+  /// (Re)builds the engine from a synchronised state: particles are stored in slots sorted by
+  /// cell (z, y, x), so the 27 cells scanned by a prediction are close in memory; id_ maps slots
+  /// back to particle ids, which is all observers and outputs ever see. The live run calls this
+  /// at checkpoints and every kReorderEvents events per particle, so a restart rebuilds exactly
+  /// the same engine.
   void restore(const core::ParticleState& s, const core::RestartExtra& extra) override {
     n_ = s.size();
     box_ = s.box;
@@ -122,20 +144,39 @@ class EdmdEngine final : public core::Engine {
     if (sync_.image.size() != n_) sync_.image.assign(n_, Int3::Zero());
     if (sync_.le_shift_x.size() != n_) sync_.le_shift_x.assign(n_, 0.0);
     if (sync_.species.size() != n_) sync_.species.assign(n_, 0);
-    image_ = sync_.image;
-    le_shift_ = sync_.le_shift_x;
-    body_.assign(n_, Body{});
+    setup_grid();
+    std::vector<std::size_t> key(n_);
     for (std::size_t i = 0; i < n_; ++i) {
-      body_[i].x = s.x[i];
-      body_[i].v = s.v[i];
-      body_[i].t = s.time;
+      Int3 c;
+      for (int d = 0; d < 3; ++d) c[d] = floor_cell(s.x[i][d], d);
+      key[i] = cell_index(c);
     }
-    if constexpr (kRough) spin_ = sync_.omega;
+    id_.resize(n_);
+    std::iota(id_.begin(), id_.end(), 0);
+    std::stable_sort(id_.begin(), id_.end(),
+                     [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
+    const std::vector<double>* t_last = nullptr;
+    if (auto it = extra.real.find("t_last_collision");
+        it != extra.real.end() && it->second.size() == n_)
+      t_last = &it->second;
+    body_.assign(n_, Body{});
+    image_.resize(n_);
+    le_shift_.resize(n_);
     t_last_coll_.assign(n_, -kNever);
+    if constexpr (kRough) spin_.resize(n_);
+    for (std::size_t k = 0; k < n_; ++k) {
+      const std::size_t i = id_[k];
+      body_[k].x = s.x[i];
+      body_[k].v = s.v[i];
+      body_[k].t = s.time;
+      image_[k] = sync_.image[i];
+      le_shift_[k] = sync_.le_shift_x[i];
+      if constexpr (kRough) spin_[k] = sync_.omega[i];
+      if (t_last) t_last_coll_[k] = (*t_last)[i];
+    }
     rapid_.assign(n_, 0);
-    if (auto it = extra.real.find("t_last_collision"); it != extra.real.end() && it->second.size() == n_)
-      t_last_coll_ = it->second;
-    if (auto it = extra.integer.find("counters"); it != extra.integer.end() && it->second.size() == 6) {
+    if (auto it = extra.integer.find("counters");
+        it != extra.integer.end() && it->second.size() == 6) {
       const auto& c = it->second;
       counters_.events = c[0];
       counters_.collisions = c[1];
@@ -144,6 +185,8 @@ class EdmdEngine final : public core::Engine {
       counters_.regularised = c[4];
       counters_.rapid = c[5];
     }
+    const auto period = static_cast<std::int64_t>(kReorderEvents * static_cast<double>(n_)) + 1;
+    next_reorder_ = (counters_.events / period + 1) * period;
     build_cells();
     events_.assign(n_, PendingEvent{});
     queue_.resize(n_);
@@ -199,7 +242,7 @@ class EdmdEngine final : public core::Engine {
   }
 
   // ---- cells ----------------------------------------------------------------------------
-  void build_cells() {
+  void setup_grid() {
     const Vec3& L = box_.length;
     for (int d = 0; d < 3; ++d) {
       nc_[d] = static_cast<std::int32_t>(std::floor(L[d] * (1.0 - 1e-12)));
@@ -212,16 +255,20 @@ class EdmdEngine final : public core::Engine {
       cw_[d] = L[d] / nc_[d];
       inv_len_[d] = 1.0 / L[d];
     }
+  }
+
+  void build_cells() {
     head_.assign(static_cast<std::size_t>(nc_[0]) * nc_[1] * nc_[2], -1);
     cell_.assign(n_, Int3::Zero());
     prev_.assign(n_, -1);
     strip_.assign(n_, -1);
-    for (std::size_t i = 0; i < n_; ++i) {
+    // Insert in reverse slot order so that each cell's list runs in increasing slot order.
+    for (std::size_t k = n_; k-- > 0;) {
       Int3 c;
-      for (int d = 0; d < 3; ++d) c[d] = floor_cell(body_[i].x[d], d);
-      cell_[i] = c;
-      insert(i);
-      strip_[i] = compute_strip(i);
+      for (int d = 0; d < 3; ++d) c[d] = floor_cell(body_[k].x[d], d);
+      cell_[k] = c;
+      insert(k);
+      strip_[k] = compute_strip(k);
     }
   }
 
@@ -540,8 +587,8 @@ class EdmdEngine final : public core::Engine {
     if (!observers_.empty()) {
       core::CollisionRecord rec;
       rec.t = now_;
-      rec.i = static_cast<std::int64_t>(i);
-      rec.j = static_cast<std::int64_t>(j);
+      rec.i = id_[i];
+      rec.j = id_[j];
       rec.r_ij = dr;
       rec.impulse = imp.dv_j;  // m = 1
       double de = 0.5 * (vi_old.squaredNorm() + vj_old.squaredNorm() - body_[i].v.squaredNorm() -
@@ -568,7 +615,7 @@ class EdmdEngine final : public core::Engine {
       ++counters_.rapid;
       if (++rapid_[i] > kCollapseCollisions) {
         std::ostringstream m;
-        m << "inelastic collapse detected: particle " << i << " had more than "
+        m << "inelastic collapse detected: particle " << id_[i] << " had more than "
           << kCollapseCollisions << " consecutive collisions less than " << kCollapseGap
           << " time units apart at t = " << now_
           << "; regularise with collision.tc (TC model) or use the DEM engine";
@@ -642,6 +689,8 @@ class EdmdEngine final : public core::Engine {
   double time_ = 0.0;
   double now_ = 0.0;
   double offset_now_ = 0.0;  ///< LE offset at now_, set by predict()
+  std::int64_t next_reorder_ = 0;  ///< event count of the next slot re-sort
+  std::vector<std::int32_t> id_;  ///< particle id of each slot
   double last_event_time_ = -kNever;
   std::int64_t stalled_ = 0;
   std::vector<Body> body_;
