@@ -11,3 +11,15 @@ set_tests_properties(cli_bad_input_writes_nothing PROPERTIES LABELS unit)
 add_test(NAME cli_run_tiny_scene
   COMMAND bash -c "$<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --set particles.count=300 --set run.duration_strain=2 --set run.equilibration_strain=1 --quiet | grep -q T_star")
 set_tests_properties(cli_run_tiny_scene PROPERTIES LABELS unit)
+
+# Validation suite (issue 4): case files, tolerances, cache/resume, and real quick cases.
+granular_add_test(validation_tolerance_test SOURCES validation_tolerance_test.cpp
+  LIBS granular_compare granular_theory LABELS unit)
+granular_add_test(validation_case_file_test SOURCES validation_case_file_test.cpp
+  LIBS granular_compare LABELS unit)
+target_compile_definitions(validation_case_file_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+granular_add_test(validation_cache_test SOURCES validation_cache_test.cpp
+  LIBS granular_compare LABELS unit)
+granular_add_test(validation_quick_case_test SOURCES validation_quick_case_test.cpp
+  LIBS granular_compare LABELS validation)
+target_compile_definitions(validation_quick_case_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

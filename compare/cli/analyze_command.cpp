@@ -1,0 +1,351 @@
+/// @file analyze_command.cpp
+/// `granular analyze FILE.h5 <observable> [options] [--json]`: off-line analysis of an H5MD
+/// trajectory written by `granular run --out` (sim/io/h5md_writer.hpp layout), frame by frame,
+/// with the same observables the on-line validation uses (sim/core/observables/).
+/// Observables: profiles | pdf | q6 | msd | mixing | sk. Free times need every collision and are
+/// on-line only (`granular validate`, or an observer attached to a run).
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "compare/cli/commands.hpp"
+#include "sim/core/observables/bond_order.hpp"
+#include "sim/core/observables/displacement.hpp"
+#include "sim/core/observables/layer_profiles.hpp"
+#include "sim/core/observables/mixing.hpp"
+#include "sim/core/observables/structure_factor.hpp"
+#include "sim/core/observables/velocity_pdf.hpp"
+#include "sim/io/hdf5.hpp"
+
+namespace granular::cli {
+namespace {
+
+namespace obs = core::observables;
+namespace h5 = io::h5;
+using nlohmann::json;
+
+struct AnalyzeArgs {
+  std::string file;
+  std::string observable;
+  std::size_t layers = 12;
+  double cutoff = obs::kDefaultBondCutoff;
+  std::size_t max_lag = 0;
+  std::size_t modes = 32;
+  double t_from = -std::numeric_limits<double>::infinity();
+  double t_to = std::numeric_limits<double>::infinity();
+  double velocity_range = 12.0;
+  std::size_t bins = 241;
+  bool json_out = false;
+};
+
+json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+json estimates(const std::vector<obs::Estimate>& v) {
+  json m = json::array(), e = json::array();
+  for (const auto& x : v) {
+    m.push_back(num(x.mean));
+    e.push_back(num(x.error));
+  }
+  return {{"mean", m}, {"error", e}};
+}
+
+/// Frame-by-frame reader of the H5MD particle group.
+class H5mdTrajectory {
+ public:
+  explicit H5mdTrajectory(const std::string& path) : file_(h5::File::open(path)) {
+    const h5::Group params = file_.open_group("parameters");
+    if (params.attr_string("schema") != "granular-h5md")
+      throw std::runtime_error(path + ": not a granular H5MD file (/parameters@schema)");
+    group_ = "particles/" + params.attr_string("particle_group");
+    const h5::Group p = file_.open_group(group_);
+    position_ = p.open_dataset("position/value");
+    velocity_ = p.open_dataset("velocity/value");
+    image_ = p.open_dataset("image/value");
+    species_ = p.open_dataset("species/value");
+    edges_ = p.open_dataset("box/edges/value");
+    offset_ = p.open_dataset("box/lees_edwards_offset/value");
+    if (p.exists("spin")) spin_ = p.open_dataset("spin/value");
+    if (p.exists("le_shift_x")) le_shift_ = p.open_dataset("le_shift_x/value");
+    shear_rate_ = p.open_group("box").attr_double("shear_rate");
+    times_ = p.open_dataset("position/time").read<double>();
+  }
+  [[nodiscard]] std::size_t frames() const { return times_.size(); }
+  [[nodiscard]] const std::vector<double>& times() const { return times_; }
+  [[nodiscard]] double shear_rate() const { return shear_rate_; }
+
+  [[nodiscard]] core::ParticleState frame(std::size_t f) const {
+    core::ParticleState s;
+    s.time = times_[f];
+    const auto e = edges_.read_row<double>(f);
+    s.box.length = core::Vec3(e[0], e[1], e[2]);
+    s.box.shear_rate = shear_rate_;
+    s.box.le_offset = offset_.read_row<double>(f).at(0);
+    const auto x = position_.read_row<double>(f);
+    const auto v = velocity_.read_row<double>(f);
+    const auto im = image_.read_row<std::int32_t>(f);
+    const std::size_t n = x.size() / 3;
+    s.x.resize(n);
+    s.v.resize(n);
+    s.image.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      s.x[i] = core::Vec3(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+      s.v[i] = core::Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+      s.image[i] = core::Int3(im[3 * i], im[3 * i + 1], im[3 * i + 2]);
+    }
+    s.species = species_.read_row<std::uint8_t>(f);
+    if (spin_.valid()) {
+      const auto w = spin_.read_row<double>(f);
+      s.omega.resize(n);
+      for (std::size_t i = 0; i < n; ++i) s.omega[i] = core::Vec3(w[3 * i], w[3 * i + 1], w[3 * i + 2]);
+    }
+    if (le_shift_.valid()) s.le_shift_x = le_shift_.read_row<double>(f);
+    return s;
+  }
+
+ private:
+  h5::File file_;
+  std::string group_;
+  h5::Dataset position_, velocity_, image_, species_, edges_, offset_, spin_, le_shift_;
+  double shear_rate_ = 0.0;
+  std::vector<double> times_;
+};
+
+/// Frames in [t_from, t_to]; for time-correlation observables, the longest run of equally
+/// spaced frames from the first (the writer adds a final frame at the end of a run, which is
+/// usually off the snapshot grid).
+std::vector<std::size_t> select_frames(const H5mdTrajectory& t, const AnalyzeArgs& a, bool equal_spacing,
+                                       std::string* note) {
+  std::vector<std::size_t> out;
+  for (std::size_t f = 0; f < t.frames(); ++f)
+    if (t.times()[f] >= a.t_from && t.times()[f] <= a.t_to) out.push_back(f);
+  if (equal_spacing && out.size() > 2) {
+    const double h = t.times()[out[1]] - t.times()[out[0]];
+    std::size_t k = 2;
+    while (k < out.size() && std::abs(t.times()[out[k]] - t.times()[out[k - 1]] - h) <= 1e-6 * h) ++k;
+    if (k < out.size() && note)
+      *note = "dropped " + std::to_string(out.size() - k) + " frame(s) off the equal spacing " + std::to_string(h);
+    out.resize(k);
+  }
+  return out;
+}
+
+void print(const json& j, bool as_json, const std::string& text) {
+  if (as_json)
+    std::cout << j.dump(2) << "\n";
+  else
+    std::cout << text;
+}
+
+void analyze(const AnalyzeArgs& a) {
+  if (a.observable == "free_times" || a.observable == "free_time")
+    throw std::runtime_error(
+        "free times are on-line only: they need every collision, which a trajectory file does not "
+        "hold. Use `granular validate` (free_time_alpha, mean_free_time_star) or attach "
+        "core::observables::FreeTimeObserver to a run");
+  const H5mdTrajectory traj(a.file);
+  if (traj.frames() == 0) throw std::runtime_error(a.file + ": no trajectory frames");
+  const bool correlation = a.observable == "msd";
+  std::string note;
+  const std::vector<std::size_t> frames = select_frames(traj, a, correlation, &note);
+  if (frames.empty()) throw std::runtime_error("no frames in the requested time window");
+  const core::ParticleState first = traj.frame(frames.front());
+  const obs::LayerGrid grid = obs::LayerGrid::from_box(first.box, a.layers);
+  json j = {{"file", a.file}, {"observable", a.observable}, {"frames", frames.size()},
+            {"t_first", traj.times()[frames.front()]}, {"t_last", traj.times()[frames.back()]},
+            {"n_particles", first.size()}};
+  if (!note.empty()) j["note"] = note;
+  std::ostringstream txt;
+  char buf[512];
+  txt << "# " << a.file << ": " << a.observable << " over " << frames.size() << " frames, t* in ["
+      << traj.times()[frames.front()] << ", " << traj.times()[frames.back()] << "]\n";
+  if (!note.empty()) txt << "# note: " << note << "\n";
+
+  if (a.observable == "profiles") {
+    obs::LayerProfileOptions o;
+    o.grid = grid;
+    o.affine_shear_rate = traj.shear_rate();
+    o.block_count = std::min<std::size_t>(20, std::max<std::size_t>(2, frames.size() / 2));
+    obs::LayerProfileObserver p(o);
+    for (auto f : frames) p.add(traj.frame(f));
+    const obs::LayerProfile r = p.result();
+    j["z"] = r.z;
+    j["solid_fraction"] = estimates(r.solid_fraction);
+    j["velocity_x"] = estimates(r.velocity[0]);
+    j["T_x"] = estimates(r.temperature[0]);
+    j["T_y"] = estimates(r.temperature[1]);
+    j["T_z"] = estimates(r.temperature[2]);
+    j["T"] = estimates(r.temperature_mean);
+    const bool spins = !first.omega.empty();
+    if (spins) {
+      j["spin_y"] = estimates(r.spin[1]);
+      j["Theta"] = estimates(r.rotational_temperature_mean);
+    }
+    txt << "#        z      phi      v_x      T_x      T_y      T_z        T" << (spins ? "   omega_y    Theta" : "") << "\n";
+    for (std::size_t l = 0; l < r.z.size(); ++l) {
+      std::snprintf(buf, sizeof buf, "%10.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f", r.z[l],
+                    r.solid_fraction[l].mean, r.velocity[0][l].mean, r.temperature[0][l].mean,
+                    r.temperature[1][l].mean, r.temperature[2][l].mean, r.temperature_mean[l].mean);
+      txt << buf;
+      if (spins) {
+        std::snprintf(buf, sizeof buf, " %9.4f %8.4f", r.spin[1][l].mean, r.rotational_temperature_mean[l].mean);
+        txt << buf;
+      }
+      txt << "\n";
+    }
+  } else if (a.observable == "pdf") {
+    obs::VelocityPdfOptions o;
+    o.grid = grid;
+    o.affine_shear_rate = traj.shear_rate();
+    o.velocity_range = a.velocity_range;
+    o.bins = a.bins;
+    obs::VelocityPdfObserver p(o);
+    for (auto f : frames) p.add(traj.frame(f));
+    static const char* kAxes[3] = {"x", "y", "z"};
+    txt << "# ln(-ln p/p0) = beta ln|c| + const, fitted over |c| in [0.5, 3] standard deviations\n";
+    for (int d = 0; d < 3; ++d) {
+      const obs::Histogram& h = p.velocity()[static_cast<std::size_t>(d)];
+      const obs::Pdf pdf = h.pdf();
+      double m2 = 0.0, w = 0.0;
+      for (std::size_t k = 0; k < pdf.centres.size(); ++k) {
+        m2 += pdf.counts[k] * pdf.centres[k] * pdf.centres[k];
+        w += static_cast<double>(pdf.counts[k]);
+      }
+      const double sd = std::sqrt(m2 / std::max(1.0, w));
+      json e = {{"centres", pdf.centres}, {"density", pdf.density}, {"sd", sd}};
+      try {
+        const obs::StretchedForm sf = obs::stretched_form(h);
+        const obs::StretchedFit fit = obs::fit_stretched_exponent(sf, 0.5 * sd, 3.0 * sd);
+        e["slope"] = fit.exponent;
+        e["slope_error"] = fit.exponent_error;
+        std::snprintf(buf, sizeof buf, "c_%s: sd %.4f, slope beta = %.3f +- %.3f (2 = Gaussian)\n", kAxes[d], sd,
+                      fit.exponent, fit.exponent_error);
+        txt << buf;
+      } catch (const std::exception& ex) {
+        txt << "c_" << kAxes[d] << ": " << ex.what() << "\n";
+      }
+      j[std::string("c_") + kAxes[d]] = e;
+    }
+  } else if (a.observable == "q6") {
+    obs::BondOrderOptions o;
+    o.cutoff = a.cutoff;
+    o.block_count = std::min<std::size_t>(20, std::max<std::size_t>(2, frames.size() / 2));
+    obs::BondOrderObserver b(o);
+    json series = json::array();
+    txt << "#        t*   N_b        Q6   Q6 sqrt(N_b)\n";
+    for (auto f : frames) {
+      const obs::BondOrderSample s = b.add(traj.frame(f));
+      series.push_back({{"t", s.t}, {"bonds", s.bonds[0]}, {"q6", s.q[0]}, {"q6_sqrt_nb", s.q_sqrt_nb[0]}});
+      std::snprintf(buf, sizeof buf, "%11.4f %5zu %9.5f %9.4f\n", s.t, s.bonds[0], s.q[0], s.q_sqrt_nb[0]);
+      txt << buf;
+    }
+    const obs::BondOrderSummary sum = b.summary();
+    j["cutoff"] = a.cutoff;
+    j["series"] = series;
+    j["Q6"] = {{"mean", num(sum.q[0].mean)}, {"error", num(sum.q[0].error)}};
+    j["Q6_sqrtNb"] = {{"mean", num(sum.q_sqrt_nb[0].mean)}, {"error", num(sum.q_sqrt_nb[0].error)}};
+    std::snprintf(buf, sizeof buf, "# mean Q6 = %.5f +- %.2g, Q6 sqrt(N_b) = %.4f +- %.2g (cutoff %.3g sigma)\n",
+                  sum.q[0].mean, sum.q[0].error, sum.q_sqrt_nb[0].mean, sum.q_sqrt_nb[0].error, a.cutoff);
+    txt << buf;
+  } else if (a.observable == "msd") {
+    if (frames.size() < 8) throw std::runtime_error("msd needs at least 8 equally spaced frames");
+    obs::MsdOptions o;
+    o.max_lag = a.max_lag > 0 ? a.max_lag : std::max<std::size_t>(4, frames.size() / 4);
+    o.origin_stride = 1;
+    o.block_count = 4;
+    obs::MsdObserver m(o);
+    for (auto f : frames) m.add(traj.frame(f));
+    const obs::MsdCurve c = m.curve();
+    const obs::DiffusionFit fz = m.fit(obs::MsdComponent::kZ);
+    j["lag_time"] = c.lag_time;
+    j["msd_x"] = estimates(c.msd[0]);
+    j["msd_y"] = estimates(c.msd[1]);
+    j["msd_z"] = estimates(c.msd[2]);
+    j["nonaffine_x"] = estimates(c.nonaffine_x);
+    j["D_star_z"] = {{"found", fz.found}, {"value", num(fz.diffusion)}, {"fit_error", num(fz.fit_error)},
+                     {"block_error", num(fz.block_error)}, {"t_start", fz.t_start}, {"t_end", fz.t_end}};
+    txt << "#      lag*     <dx_na^2>      <dy^2>      <dz^2>\n";
+    for (std::size_t l = 0; l < c.lag_time.size(); ++l) {
+      std::snprintf(buf, sizeof buf, "%11.4f %13.5g %11.5g %11.5g\n", c.lag_time[l], c.nonaffine_x[l].mean,
+                    c.msd[1][l].mean, c.msd[2][l].mean);
+      txt << buf;
+    }
+    if (fz.found)
+      std::snprintf(buf, sizeof buf, "# D_z* = %.5g +- %.2g (Einstein fit over t* in [%.3g, %.3g])\n", fz.diffusion,
+                    std::isfinite(fz.block_error) ? fz.block_error : fz.fit_error, fz.t_start, fz.t_end);
+    else
+      std::snprintf(buf, sizeof buf, "# D_z*: no diffusive window (frames too sparse or too few)\n");
+    txt << buf;
+  } else if (a.observable == "mixing") {
+    obs::MixingOptions o;
+    o.grid = obs::LayerGrid::from_box(first.box, a.layers);
+    obs::MixingObserver mx(o);
+    for (auto f : frames) mx.add(traj.frame(f));
+    const obs::MixingSeries& s = mx.series();
+    j["z"] = s.z;
+    j["t"] = s.t;
+    j["a1"] = s.a1;
+    j["fraction"] = s.fraction;
+    txt << "#        t*        A1\n";
+    for (std::size_t k = 0; k < s.t.size(); ++k) {
+      std::snprintf(buf, sizeof buf, "%11.4f %9.5f\n", s.t[k], s.a1[k]);
+      txt << buf;
+    }
+    try {
+      const double noise = 1.0 / std::sqrt(2.0 * static_cast<double>(first.size()));
+      const obs::MixingDecayFit fit = obs::fit_mixing_decay_auto(s.t, s.a1, first.box.length[core::kGradient], 1.0,
+                                                                 obs::MixingGeometry::kPeriodic, noise);
+      j["D_star"] = {{"value", fit.diffusion}, {"error", fit.diffusion_error}, {"t_lo", fit.t_lo}, {"t_hi", fit.t_hi}};
+      std::snprintf(buf, sizeof buf, "# mixing D* = %.5g +- %.2g from ln A1 over t* in [%.3g, %.3g]\n",
+                    fit.diffusion, fit.diffusion_error, fit.t_lo, fit.t_hi);
+      txt << buf;
+    } catch (const std::exception& e) {
+      txt << "# mixing fit: " << e.what() << "\n";
+    }
+  } else if (a.observable == "sk") {
+    obs::StructureFactorOptions o;
+    o.m_max = a.modes;
+    o.block_count = std::min<std::size_t>(20, std::max<std::size_t>(2, frames.size() / 2));
+    obs::StructureFactorObserver sk(o);
+    for (auto f : frames) sk.add(traj.frame(f));
+    const obs::StructureFactorResult r = sk.result();
+    j["k"] = r.k;
+    j["S"] = estimates(r.s);
+    txt << "#   k_z sigma        S(k_z)     error\n";
+    for (std::size_t m = 0; m < r.k.size(); ++m) {
+      std::snprintf(buf, sizeof buf, "%12.5f %13.5g %9.2g\n", r.k[m], r.s[m].mean, r.s[m].error);
+      txt << buf;
+    }
+  } else {
+    throw std::runtime_error("unknown observable '" + a.observable +
+                             "' (profiles | pdf | q6 | msd | mixing | sk; free_times is on-line only)");
+  }
+  print(j, a.json_out, txt.str());
+}
+
+}  // namespace
+
+void add_analyze_command(CLI::App& app) {
+  auto args = std::make_shared<AnalyzeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "analyze", "Off-line observables of an H5MD trajectory (profiles, pdf, q6, msd, mixing, sk)");
+  cmd->add_option("file", args->file, "trajectory.h5 written by `granular run --out`")->required();
+  cmd->add_option("observable", args->observable,
+                  "profiles | pdf | q6 | msd | mixing | sk (free times: on-line only)")
+      ->required();
+  cmd->add_option("--layers", args->layers, "Layers along z (profiles, pdf, mixing)")->capture_default_str();
+  cmd->add_option("--cutoff", args->cutoff, "Q6 bond cutoff in sigma")->capture_default_str();
+  cmd->add_option("--max-lag", args->max_lag, "MSD lags in frames (default frames/4)");
+  cmd->add_option("--modes", args->modes, "S(k_z): modes k = 2 pi m / L_z, m = 1..M")->capture_default_str();
+  cmd->add_option("--from", args->t_from, "First frame time t*");
+  cmd->add_option("--to", args->t_to, "Last frame time t*");
+  cmd->add_option("--range", args->velocity_range, "PDF range [-r, r]")->capture_default_str();
+  cmd->add_option("--bins", args->bins, "PDF bins (odd)")->capture_default_str();
+  cmd->add_flag("--json", args->json_out, "JSON output");
+  cmd->callback([args] { analyze(*args); });
+}
+
+}  // namespace granular::cli

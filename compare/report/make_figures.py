@@ -1,0 +1,402 @@
+#!/usr/bin/python3
+"""Figures of the validation report (run by `granular validate`; also by hand):
+
+    /usr/bin/python3 compare/report/make_figures.py OUT
+
+Reads OUT/report_cases.json (cases of the last `granular validate` call and their run keys),
+OUT/cases/<name>.json (case results), OUT/runs/<key>.json (run records: measurements and arrays)
+and OUT/theory_curves.json (kinetic-theory curves computed by the C++ side), and writes
+OUT/fig*.png following the paper's figures (Zamankhan et al., PRE 66, 021303 (2002), Sec. III).
+Reduced units: T* = T/(sigma gamma_dot)^2, D* = D/(sigma^2 gamma_dot), t* = gamma_dot t.
+"""
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def load(path, default=None):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return default
+
+
+def val(m):
+    """(value, error) of a measurement dict; None for missing values."""
+    if not m:
+        return None, None
+    return m.get("value"), m.get("error")
+
+
+def law_key(info):
+    if info.get("restitution") == "impact_velocity":
+        return "impact_velocity e0=%s V0*=%s" % (format(info["e0"], "g"), format(info["V0_star"], ".4g"))
+    return "constant e=%s" % format(info["e0"], "g")
+
+
+def series_of(info):
+    """Series label, marker and colour, following the paper's Fig. 2b legend."""
+    label, marker, colour = _series_of(info)
+    if info.get("restitution") == "impact_velocity" and abs(info.get("V0_star", 52.083) - 52.083) > 0.1:
+        label += ", gamma_dot = %.3g 1/s" % (2.0 * 52.0833 / info["V0_star"])
+    return label, marker, colour
+
+
+def _series_of(info):
+    e0 = info.get("e0")
+    if info.get("rough"):
+        if abs(e0 - 0.84) < 1e-9:
+            return "rough glass (0.84, 0.41, 0)", "v", "tab:purple"
+        return "rough steel (0.93, 0.123, 0.4)", "D", "tab:green"
+    if info.get("restitution") == "constant":
+        return "smooth, constant e = %g" % e0, "P", "tab:orange"
+    if abs(e0 - 0.84) < 1e-9:
+        return "smooth, e0 = 0.84, e(Vn)", "^", "tab:red"
+    return "smooth, e0 = %g, e(Vn)" % e0, "s", "tab:blue"
+
+
+def law_colour(key, curves):
+    c = curves.get(key, {})
+    if not c.get("velocity_dependent", False):
+        return "tab:orange"
+    return "tab:red" if abs(c.get("e0", 0) - 0.84) < 1e-9 else "tab:blue"
+
+
+def main(out):
+    cases_list = load(os.path.join(out, "report_cases.json"), [])
+    curves = load(os.path.join(out, "theory_curves.json"), {}).get("curves", {})
+    cases = {}
+    for c in cases_list:
+        j = load(os.path.join(out, "cases", c["name"] + ".json"))
+        if j:
+            cases[c["name"]] = j
+    runs = {}
+    for c in cases_list:
+        key = c.get("run")
+        if key and key not in runs:
+            r = load(os.path.join(out, "runs", key + ".json"))
+            if r and "measurements" in r:
+                runs[key] = r
+    if not runs:
+        print("make_figures: no run records in", out)
+        return 0
+    made = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, name), dpi=110)
+        plt.close(fig)
+        made.append(name)
+
+    def by_series(filter_fn=lambda r: True):
+        groups = {}
+        for key, r in runs.items():
+            info = r.get("scene_info", {})
+            if not filter_fn(r):
+                continue
+            label, marker, colour = series_of(info)
+            groups.setdefault((label, marker, colour), []).append(r)
+        for g in groups.values():
+            g.sort(key=lambda r: r["scene_info"]["solid_fraction"])
+        return groups
+
+    def sheared_at_2(r):
+        # Fig. 2b and Fig. 3 are at gamma_dot = 2 1/s (V0* = 52.08 for sigma = 4.8 mm); runs at
+        # other shear rates (Fig. 6) go to their own figures.
+        info = r["scene_info"]
+        return info.get("restitution") != "impact_velocity" or abs(info.get("V0_star", 0) - 52.083) < 0.1
+
+    # ---- Fig. 2b: T* against phi ----------------------------------------------------------
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for (label, marker, colour), rs in by_series(sheared_at_2).items():
+        phi = [r["scene_info"]["solid_fraction"] for r in rs]
+        t = [val(r["measurements"].get("T_star"))[0] for r in rs]
+        e = [val(r["measurements"].get("T_star"))[1] or 0 for r in rs]
+        ax.errorbar(phi, t, yerr=e, fmt=marker, color=colour, label=label, ms=6, capsize=2,
+                    mfc="none" if "rough" in label else colour)
+    for key, c in curves.items():
+        if c.get("velocity_dependent") and abs(c.get("V0_star", 0) - 52.083) > 0.1:
+            continue
+        col = law_colour(key, curves)
+        lbl = ("e0 = %g" % c["e0"]) if c.get("velocity_dependent") else ("const e = %g" % c["e0"])
+        ax.plot(c["phi"], c["T_gauss_cs_eff"], "-", color=col, lw=1.2,
+                label="Gaussian closure, CS g0, e_eff (%s)" % lbl)
+        if c.get("velocity_dependent"):
+            ax.plot(c["phi"], c["T_lsjc_gc_e0"], "--", color=col, lw=1.0,
+                    label="paper's curve: LSJC/Eq. 15, g_c, e = e0 (%s)" % lbl)
+    ax.set_yscale("log")
+    ax.set_xlabel("solid fraction phi")
+    ax.set_ylabel("T* = T/(sigma gamma_dot)^2")
+    ax.set_title("Fig. 2b: granular temperature in unbounded simple shear")
+    ax.legend(fontsize=6.5, loc="upper right")
+    save(fig, "fig2b_temperature.png")
+
+    # ---- Fig. 2c / 2e: profiles -------------------------------------------------------------
+    for rough, name, title in ((False, "fig2c_profiles_smooth.png", "Fig. 2c: smooth spheres"),
+                               (True, "fig2e_profiles_rough.png", "Fig. 2e: rough spheres")):
+        sel = [r for r in runs.values() if bool(r["scene_info"].get("rough")) == rough
+               and r["scene_info"]["solid_fraction"] <= 0.46 and "profile" in r.get("arrays", {})]
+        if not sel:
+            continue
+        sel.sort(key=lambda r: (series_of(r["scene_info"])[0], r["scene_info"]["solid_fraction"]))
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+        for r in sel:
+            p = r["arrays"]["profile"]
+            lz = p["lz"]
+            z = [x / lz for x in p["z"]]
+            label, marker, colour = series_of(r["scene_info"])
+            lab = "%s, phi = %g" % (label, r["scene_info"]["solid_fraction"])
+            axes[0].errorbar(z, p["T_x"]["mean"], yerr=p["T_x"]["error"], fmt=marker + "-", ms=4,
+                             label="T_x*: " + lab, lw=0.8)
+            axes[0].errorbar(z, p["T_z"]["mean"], yerr=p["T_z"]["error"], fmt=marker + ":", ms=4,
+                             mfc="none", label="T_z*: " + lab, lw=0.8)
+            axes[1].errorbar(z, [v / lz for v in p["velocity_x"]["mean"]],
+                             yerr=[e / lz if e is not None else 0 for e in p["velocity_x"]["error"]],
+                             fmt=marker, ms=4, label=lab)
+        axes[1].plot([-0.5, 0.5], [-0.5, 0.5], "k-", lw=0.8, label="u_x = gamma_dot z")
+        axes[0].set_yscale("log")
+        axes[0].set_xlabel("z / L_z")
+        axes[0].set_ylabel("T_x*, T_z*")
+        axes[1].set_xlabel("z / L_z")
+        axes[1].set_ylabel("<v_x> / (gamma_dot L_z)")
+        axes[0].legend(fontsize=6)
+        axes[1].legend(fontsize=6)
+        fig.suptitle(title + ": layer profiles (flat in unbounded shear)")
+        save(fig, name)
+
+    # ---- Fig. 2d / 2f: PDFs in ln(-ln p/p0) form --------------------------------------------
+    def closest(filter_fn, phi):
+        sel = [r for r in runs.values() if filter_fn(r["scene_info"])]
+        if not sel:
+            return None
+        return min(sel, key=lambda r: abs(r["scene_info"]["solid_fraction"] - phi))
+
+    r = closest(lambda i: not i.get("rough") and i.get("restitution") == "impact_velocity"
+                and abs(i["e0"] - 0.93) < 1e-9, 0.4)
+    if r and "pdf" in r.get("arrays", {}):
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+        for comp, marker in (("c_x", "^"), ("c_y", "s"), ("c_z", "v")):
+            e = r["arrays"]["pdf"].get(comp, {})
+            axes[0].semilogy(e.get("centres", []), e.get("density", []), marker, ms=3, label=comp)
+            st = e.get("stretched")
+            if st:
+                axes[1].plot(st["ln_abs_v"], st["y"], marker, ms=3,
+                             label="%s: slope %.2f" % (comp, e.get("slope", float("nan"))))
+        xs = [-2.0, 2.0]
+        axes[1].plot(xs, [2 * x for x in xs], "k-", lw=0.8, label="slope 2 (Gaussian)")
+        axes[0].set_xlabel("peculiar velocity / (sigma gamma_dot)")
+        axes[0].set_ylabel("p")
+        axes[1].set_xlabel("ln |v*|")
+        axes[1].set_ylabel("ln(-ln p/p0)")
+        axes[1].set_xlim(-3, 2.5)
+        axes[0].legend(fontsize=7)
+        axes[1].legend(fontsize=7)
+        fig.suptitle("Fig. 2d: velocity PDFs, smooth e0 = 0.93, phi = %g" % r["scene_info"]["solid_fraction"])
+        save(fig, "fig2d_velocity_pdf.png")
+
+    r = closest(lambda i: i.get("rough") and abs(i["e0"] - 0.93) < 1e-9, 0.4)
+    if r and "omega_y" in r.get("arrays", {}).get("pdf", {}):
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+        for comp, marker in (("omega_x", "^"), ("omega_y", "s"), ("omega_z", "v")):
+            e = r["arrays"]["pdf"].get(comp, {})
+            axes[0].semilogy(e.get("centres", []), e.get("density", []), marker, ms=3, label=comp)
+            st = e.get("stretched")
+            if st:
+                axes[1].plot(st["ln_abs_v"], st["y"], marker, ms=3, label=comp)
+        xs = [-2.0, 2.0]
+        axes[1].plot(xs, [2 * x for x in xs], "k-", lw=0.8, label="slope 2 (Gaussian)")
+        axes[0].set_xlabel("spin - layer mean spin (units of gamma_dot)")
+        axes[0].set_ylabel("p")
+        axes[1].set_xlabel("ln |omega*|")
+        axes[1].set_ylabel("ln(-ln p/p0)")
+        axes[1].set_xlim(-3, 2.5)
+        axes[0].legend(fontsize=7)
+        axes[1].legend(fontsize=7)
+        om = val(r["measurements"].get("omega_y_star"))[0]
+        fig.suptitle("Fig. 2f: spin PDFs, rough steel, phi = %g (mean omega_y* = %s)"
+                     % (r["scene_info"]["solid_fraction"], "%.3f" % om if om is not None else "n/a"))
+        save(fig, "fig2f_spin_pdf.png")
+
+    # ---- Fig. 3: Q6 sqrt(N_b) ---------------------------------------------------------------
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for (label, marker, colour), rs in by_series().items():
+        phi = [r["scene_info"]["solid_fraction"] for r in rs]
+        q = [val(r["measurements"].get("Q6_sqrtNb"))[0] for r in rs]
+        e = [val(r["measurements"].get("Q6_sqrtNb"))[1] or 0 for r in rs]
+        ax.errorbar(phi, q, yerr=e, fmt=marker, color=colour, label=label, capsize=2)
+    ax.axhline(0.981, color="k", lw=0.8, ls=":", label="uncorrelated bonds (0.981)")
+    ax.axhspan(1.0, 2.5, color="0.9", label="paper: ~1 to ~2.5 (Fig. 3)")
+    ax.set_xlabel("solid fraction phi")
+    ax.set_ylabel("Q6 sqrt(N_b)  (bonds < 1.2 sigma)")
+    ax.set_title("Fig. 3: bond-orientational order")
+    ax.legend(fontsize=7)
+    save(fig, "fig3_q6.png")
+
+    # ---- Fig. 4: mixing ------------------------------------------------------------------
+    mix = [(n, c) for n, c in cases.items() if c.get("observable") == "mixing_D_star"]
+    if mix:
+        fig, axes = plt.subplots(1, len(mix) + 1, figsize=(5 * (len(mix) + 1), 4.2), squeeze=False)
+        axes = axes[0]
+        for k, (name, c) in enumerate(mix):
+            r = runs.get(c.get("run"))
+            if not r:
+                continue
+            m = r["arrays"]["mixing"]
+            lz = m["lz"]
+            sig = 1.0 / lz
+            d_msd = val(r["measurements"].get("D_star_z"))[0]
+            t_eq = m["t_eq"]
+            a1_eq = None
+            for t, a in zip(m["t"], m["a1"]):
+                if t >= t_eq:
+                    a1_eq = a
+                    break
+            lam = 4 * math.pi ** 2 * sig ** 2 * d_msd if d_msd else None
+            t_shift = None
+            if lam and a1_eq and a1_eq > 0:
+                t_shift = t_eq - math.log((2 / math.pi) / a1_eq) / lam
+            ax = axes[k]
+            zs = [z / lz for z in m["z"]]
+            for snap in m["profiles"]:
+                if snap["t"] < t_eq:
+                    continue
+                line = ax.plot(zs, snap["fraction"], "o", ms=3, label="t* = %.0f" % snap["t"])[0]
+                if t_shift is not None:
+                    te = snap["t"] - t_shift
+                    zf = [-0.5 + i / 200 for i in range(201)]
+                    y = [0.5 + sum(2 / (n * math.pi) * math.sin(2 * n * math.pi * z)
+                                   * math.exp(-4 * math.pi ** 2 * n * n * sig ** 2 * d_msd * te)
+                                   for n in range(1, 400, 2)) for z in zf]
+                    ax.plot(zf, y, "-", color=line.get_color(), lw=0.8)
+            info = r["scene_info"]
+            ax.set_title("phi = %g, N = %d, sigma* = %.3f" % (info["solid_fraction"], info["n_particles"], sig),
+                         fontsize=9)
+            ax.set_xlabel("z / L_z")
+            ax.set_ylabel("light fraction Phi*")
+            ax.legend(fontsize=6)
+            axa = axes[-1]
+            axa.semilogy(m["t"], [max(a, 1e-4) for a in m["a1"]], "-", lw=0.8,
+                         label="A1, phi = %g" % info["solid_fraction"])
+            fit = m.get("fit", {})
+            if fit:
+                ts = [fit["t_lo"], fit["t_hi"]]
+                axa.semilogy(ts, [math.exp(fit["intercept"] - fit["rate"] * t) for t in ts], "k--", lw=0.8,
+                             label="fit: D* = %.3f (Einstein %.3f)" % (fit["D"], d_msd or float("nan")))
+            axa.axhline(3 * m["noise"], color="0.6", lw=0.6, ls=":")
+            axa.set_xlabel("t*")
+            axa.set_ylabel("A1 = 2 int Phi* sin(2 pi z*) dz*")
+            axa.legend(fontsize=6)
+        fig.suptitle("Fig. 4: mixing of the light half; lines: Fickian series (Eq. 18) with the Einstein "
+                     "D_z* of the run, time origin matched at the start of production", fontsize=9)
+        save(fig, "fig4_mixing.png")
+
+    # ---- Fig. 5b / 6a: MSD ---------------------------------------------------------------
+    dense = sorted([r for r in runs.values() if r["scene_info"]["solid_fraction"] >= 0.5
+                    and "msd" in r.get("arrays", {})], key=lambda r: r["scene_info"]["solid_fraction"])
+    if dense:
+        fig, ax = plt.subplots(figsize=(6.5, 4.5))
+        for r in dense:
+            msd = r["arrays"]["msd"]
+            label, marker, colour = series_of(r["scene_info"])
+            d, _ = val(r["measurements"].get("D_star_z"))
+            shear = 2.0 if abs(r["scene_info"].get("V0_star", 52.083) - 52.083) < 0.1 else 4.0
+            ax.plot(msd["lag_time"], msd["z"]["mean"], marker, ms=3, color=colour, mfc="none",
+                    label="%s, phi = %g, gamma_dot = %g 1/s: D_z* = %s" % (
+                        label, r["scene_info"]["solid_fraction"], shear, "%.4f" % d if d else "n/a"))
+            fit = msd.get("fit", {})
+            if fit.get("found"):
+                ts = [0, msd["lag_time"][-1]]
+                ax.plot(ts, [2 * fit["D"] * t + fit["intercept"] for t in ts], "-", color=colour, lw=0.8)
+        ax.set_xlabel("delay time tau*")
+        ax.set_ylabel("<dz*^2>")
+        ax.set_title("Fig. 5b / 6a: mean-square displacement along the gradient")
+        ax.legend(fontsize=6)
+        save(fig, "fig5b_msd.png")
+
+    # ---- Fig. 5c / 6b: D_z* against phi ---------------------------------------------------
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for (label, marker, colour), rs in by_series(sheared_at_2).items():
+        phi = [r["scene_info"]["solid_fraction"] for r in rs]
+        d = [val(r["measurements"].get("D_star_z"))[0] for r in rs]
+        e = [val(r["measurements"].get("D_star_z"))[1] or 0 for r in rs]
+        ax.errorbar(phi, d, yerr=e, fmt=marker, color=colour, label=label, capsize=2,
+                    mfc="none" if "rough" in label else colour)
+    for key, c in curves.items():
+        if not c.get("velocity_dependent") or abs(c.get("V0_star", 0) - 52.083) > 0.1:
+            continue
+        col = law_colour(key, curves)
+        ax.plot(c["phi"], c["Dz_seed_gc_gauss"], "--", color=col, lw=1.0,
+                label="paper's D* formula, g_c, T_z* of the Gaussian closure (e0 = %g)" % c["e0"])
+        ax.plot(c["phi"], c["Dz_grad_cs_gauss"], "-", color=col, lw=1.0,
+                label="Enskog/Grad D_zz, CS g0, Gaussian closure (e0 = %g)" % c["e0"])
+    # The paper's numbers (Sec. III text, SPEC 5).
+    ax.plot([0.56], [0.059], "*", color="tab:blue", ms=12, mec="k", label="paper: 0.059 (e0 = 0.93, phi = 0.56)")
+    ax.plot([0.565], [0.05], "*", color="tab:red", ms=12, mec="k", label="paper: 0.05 (e0 = 0.84, phi = 0.565)")
+    ax.plot([0.565], [0.0394], "*", color="tab:purple", ms=12, mec="k",
+            label="paper: 0.0394 (rough glass, 4 1/s)")
+    for r in runs.values():
+        info = r["scene_info"]
+        if info.get("rough") and abs(info.get("V0_star", 52.083) - 52.083) > 0.1:
+            d, e = val(r["measurements"].get("D_star_z"))
+            ax.errorbar([info["solid_fraction"]], [d], yerr=[e or 0], fmt="v", color="k", mfc="none",
+                        label="rough glass, gamma_dot = 4 1/s")
+    ax.set_yscale("log")
+    ax.set_xlabel("solid fraction phi")
+    ax.set_ylabel("D_z* = D_z/(sigma^2 gamma_dot)")
+    ax.set_title("Fig. 5c / 6b: gradient self-diffusion")
+    ax.legend(fontsize=6)
+    save(fig, "fig5c_diffusion.png")
+
+    # ---- Fig. 7: free times --------------------------------------------------------------
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    shown = 0
+    for r in sorted(runs.values(), key=lambda r: r["scene_info"]["solid_fraction"]):
+        info = r["scene_info"]
+        ft = r.get("arrays", {}).get("free_time")
+        if not ft or not (info["solid_fraction"] <= 0.21 or info["solid_fraction"] >= 0.55):
+            continue
+        label, marker, colour = series_of(info)
+        pdf = ft["pdf"]
+        axes[0].loglog(pdf["centres"], pdf["density"], marker + "-", ms=3, lw=0.6, color=colour,
+                       mfc="none" if info["solid_fraction"] < 0.3 else colour,
+                       label="%s, phi = %g" % (label, info["solid_fraction"]))
+        shown += 1
+    if shown:
+        xs = [1e-3, 1e-1]
+        axes[0].loglog(xs, [1e-4 * (x / 1e-1) ** -3 for x in xs], "k-", lw=1, label="tau^-3")
+        axes[0].set_xlabel("free time tau* = gamma_dot tau")
+        axes[0].set_ylabel("P(tau*)")
+        axes[0].set_ylim(1e-6, None)
+        axes[0].legend(fontsize=6)
+    for (label, marker, colour), rs in by_series(sheared_at_2).items():
+        phi = [r["scene_info"]["solid_fraction"] for r in rs]
+        m = [val(r["measurements"].get("mean_free_time_star"))[0] for r in rs]
+        axes[1].semilogy(phi, m, marker, color=colour, label=label, mfc="none" if "rough" in label else colour)
+    for key, c in curves.items():
+        if c.get("velocity_dependent") and abs(c.get("V0_star", 0) - 52.083) > 0.1:
+            continue
+        col = law_colour(key, curves)
+        axes[1].semilogy(c["phi"], c["mft_enskog_cs_gauss"], "-", color=col, lw=1,
+                         label="Enskog 1/omega_E, CS g0, Gaussian-closure T* (%s)" % key.split(" V0")[0])
+    axes[1].set_xlabel("solid fraction phi")
+    axes[1].set_ylabel("mean free time tau_f*")
+    axes[1].legend(fontsize=6)
+    fig.suptitle("Fig. 7: free times (a) PDFs, (b) mean free time")
+    save(fig, "fig7_free_times.png")
+
+    print("make_figures: wrote", ", ".join(made))
+    return 0
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        print(__doc__)
+        sys.exit(2)
+    sys.exit(main(sys.argv[1]))

@@ -1,0 +1,33 @@
+#pragma once
+/// @file report.hpp
+/// The validation report: theory curves for the figures (OUT/theory_curves.json), the figures
+/// (compare/report/make_figures.py, run with /usr/bin/python3), and OUT/report.md with the case
+/// table and a section on where the toolkit and the paper disagree, with the size of each
+/// difference.
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "compare/validation/runner.hpp"
+
+namespace granular::compare::validation {
+
+struct ReportOptions {
+  std::string out_dir;
+  std::string case_dir;
+  std::string figure_script;          ///< path of make_figures.py ("" = no figures)
+  std::string python = "/usr/bin/python3";
+  std::string code_version;
+  std::string suite;                  ///< for the title
+  std::string command_line;           ///< recorded in the report
+};
+
+/// Theory curves (T*, T_z*, D_z*, mean free time against phi) for every restitution law that
+/// occurs among the selected cases, as JSON text. See the file comment.
+std::string theory_curves_json(const std::vector<const ValidationCase*>& cases);
+
+/// Writes theory_curves.json, runs the figure script (its failure is reported, not fatal) and
+/// writes report.md. Returns the path of report.md.
+std::string write_report(const SuiteResult& result, const ReportOptions& options, std::ostream& log);
+
+}  // namespace granular::compare::validation

@@ -1,0 +1,424 @@
+#include "compare/validation/run_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "sim/core/engine.hpp"
+#include "sim/core/observables/bond_order.hpp"
+#include "sim/core/observables/displacement.hpp"
+#include "sim/core/observables/free_times.hpp"
+#include "sim/core/observables/layer_profiles.hpp"
+#include "sim/core/observables/mixing.hpp"
+#include "sim/core/observables/velocity_pdf.hpp"
+
+namespace granular::compare::validation {
+namespace {
+
+namespace obs = core::observables;
+using nlohmann::json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// JSON has no NaN: write null, read null back as NaN.
+json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+double get_num(const json& j) { return j.is_number() ? j.get<double>() : kNaN; }
+
+json measurement(double value, double error, const std::string& note = "") {
+  json m = {{"value", num(value)}, {"error", num(error)}};
+  if (!note.empty()) m["note"] = note;
+  return m;
+}
+
+json estimates(const std::vector<obs::Estimate>& v) {
+  json mean = json::array(), err = json::array();
+  for (const auto& e : v) {
+    mean.push_back(num(e.mean));
+    err.push_back(num(e.error));
+  }
+  return {{"mean", mean}, {"error", err}};
+}
+
+json pdf_json(const obs::Pdf& p) {
+  json c = json::array(), d = json::array(), e = json::array();
+  for (std::size_t k = 0; k < p.density.size(); ++k) {
+    if (p.counts[k] == 0) continue;
+    c.push_back(p.centres[k]);
+    d.push_back(p.density[k]);
+    e.push_back(p.error[k]);
+  }
+  return {{"centres", c}, {"density", d}, {"error", e}, {"total", p.total}};
+}
+
+/// Sample interval of the run driver (compare/run_driver.cpp uses the same rule), reduced.
+double sample_interval(const core::Scene& s) {
+  const core::UnitSystem u = core::reduced_units(s);
+  double dt = s.output.sample_interval / u.time;
+  if (dt <= 0.0) {
+    dt = 0.1;
+    const double prod = s.run.duration / u.time;
+    if (prod > 0.0) dt = std::min(dt, prod / (10.0 * s.output.block_count));
+  }
+  return dt;
+}
+
+core::Box reduced_box(const core::Scene& s) {
+  core::Box b;
+  b.length = s.box_lengths() / s.particles.diameter;
+  b.shear_rate = s.shear_rate() > 0.0 ? 1.0 : 0.0;
+  return b;
+}
+
+template <class T>
+std::vector<T> thin(const std::vector<T>& v, std::size_t max_points) {
+  if (v.size() <= max_points) return v;
+  std::vector<T> out;
+  const double step = static_cast<double>(v.size() - 1) / static_cast<double>(max_points - 1);
+  for (std::size_t k = 0; k < max_points; ++k)
+    out.push_back(v[static_cast<std::size_t>(std::llround(step * static_cast<double>(k)))]);
+  return out;
+}
+
+}  // namespace
+
+struct RunAnalysis::Impl {
+  core::Scene scene;
+  AnalysisSettings settings;
+  core::Box box;
+  double dt_sample = 0.0;
+  double t_eq = 0.0;
+  double t_prod = 0.0;
+  std::unique_ptr<obs::LayerProfileObserver> profiles;
+  std::unique_ptr<obs::VelocityPdfObserver> pdfs;
+  std::unique_ptr<obs::BondOrderObserver> bonds;
+  std::unique_ptr<obs::MsdObserver> msd;
+  std::unique_ptr<obs::MixingObserver> mixing;
+  std::unique_ptr<obs::FreeTimeObserver> free_times;
+  obs::FreeTimeOptions free_time_options;
+};
+
+RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.scene = scene;
+  m.settings = settings;
+  m.box = reduced_box(scene);
+  m.dt_sample = sample_interval(scene);
+  const core::UnitSystem u = core::reduced_units(scene);
+  m.t_eq = scene.run.equilibration / u.time;
+  m.t_prod = scene.run.duration / u.time;
+  const double shear = m.box.shear_rate;
+
+  obs::LayerProfileOptions lp;
+  lp.grid = obs::LayerGrid::from_box(m.box, settings.layers);
+  lp.kappa = scene.particles.kappa;
+  lp.diameter = 1.0;
+  lp.affine_shear_rate = shear;
+  m.profiles = std::make_unique<obs::LayerProfileObserver>(lp);
+
+  obs::VelocityPdfOptions vp;
+  vp.grid = lp.grid;
+  vp.affine_shear_rate = shear;
+  vp.velocity_range = settings.velocity_range;
+  vp.spin_range = settings.spin_range;
+  vp.bins = settings.velocity_bins;
+  m.pdfs = std::make_unique<obs::VelocityPdfObserver>(vp);
+
+  obs::BondOrderOptions bo;
+  bo.cutoff = settings.bond_cutoff;
+  bo.degrees = {6};
+  m.bonds = std::make_unique<obs::BondOrderObserver>(bo);
+
+  obs::MsdOptions mo;
+  const auto prod_samples = static_cast<std::size_t>(std::max(0.0, m.t_prod / m.dt_sample));
+  mo.max_lag = std::clamp<std::size_t>(
+      static_cast<std::size_t>(settings.msd_lag_fraction * static_cast<double>(prod_samples)), 10,
+      settings.msd_max_lag_cap);
+  mo.origin_stride = std::max<std::size_t>(1, mo.max_lag / 25);
+  m.msd = std::make_unique<obs::MsdObserver>(mo);
+
+  obs::MixingOptions mx;
+  mx.grid = obs::LayerGrid::from_box(m.box, settings.mixing_layers);
+  mx.geometry = obs::MixingGeometry::kPeriodic;
+  m.mixing = std::make_unique<obs::MixingObserver>(mx);
+
+  m.free_times = std::make_unique<obs::FreeTimeObserver>(m.free_time_options);
+}
+
+RunAnalysis::~RunAnalysis() = default;
+
+std::vector<core::Observer*> RunAnalysis::observers() {
+  Impl& m = *impl_;
+  return {m.profiles.get(), m.pdfs.get(), m.bonds.get(), m.msd.get(), m.mixing.get(),
+          m.free_times.get()};
+}
+
+json RunAnalysis::record(const std::string& summary_json) const {
+  const Impl& m = *impl_;
+  const json s = json::parse(summary_json);
+  json meas = json::object();
+  json arrays = json::object();
+  auto from_summary = [&](const std::string& name, const std::string& key) {
+    meas[name] = measurement(get_num(s.value(key, json())), get_num(s.value(key + "_err", json())));
+  };
+  from_summary("T_star", "T_star");
+  from_summary("T_star_xx", "T_star_xx");
+  from_summary("T_star_yy", "T_star_yy");
+  from_summary("T_star_zz", "T_star_zz");
+  const bool spins = std::holds_alternative<core::RoughWalton>(m.scene.tangential);
+  if (spins) {
+    from_summary("T_star_rot", "T_star_rot");
+    from_summary("omega_y_star", "omega_y_star");
+  } else {
+    meas["T_star_rot"] = measurement(kNaN, kNaN, "smooth spheres carry no spin");
+    meas["omega_y_star"] = measurement(kNaN, kNaN, "smooth spheres carry no spin");
+  }
+  const json& p = s.at("P_star");
+  const json& pe = s.at("P_star_err");
+  meas["P_star_xz"] = measurement(get_num(p[0][2]), get_num(pe[0][2]));
+  meas["P_star_zz"] = measurement(get_num(p[2][2]), get_num(pe[2][2]));
+  {
+    double tr = 0.0, e2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      tr += get_num(p[a][a]);
+      e2 += std::pow(get_num(pe[a][a]), 2);
+    }
+    meas["pressure_star"] = measurement(tr / 3.0, std::sqrt(e2) / 3.0,
+                                        "error assumes independent diagonal components");
+  }
+
+  // ---- free times ----
+  const obs::FreeTimeResult ft = m.free_times->result();
+  meas["mean_free_time_star"] =
+      measurement(ft.mean_free_time.mean, ft.mean_free_time.error, "N dt / n_c, block-averaged");
+  {
+    json counts = json::array();
+    for (auto c : ft.histogram.counts()) counts.push_back(c);
+    arrays["free_time"] = {{"lo", m.free_time_options.tau_lo},
+                           {"hi", m.free_time_options.tau_hi},
+                           {"bins_per_decade", m.free_time_options.bins_per_decade},
+                           {"edges", ft.histogram.edges()},
+                           {"counts", counts},
+                           {"underflow", ft.histogram.underflow()},
+                           {"overflow", ft.histogram.overflow()},
+                           {"mean_interval", num(ft.mean_interval.mean)},
+                           {"mean_free_time", num(ft.mean_free_time.mean)},
+                           {"pdf", pdf_json(ft.histogram.pdf())}};
+  }
+
+  // ---- MSD and D_z* ----
+  {
+    const obs::MsdCurve c = m.msd->curve();
+    const obs::DiffusionFit f = m.msd->fit(obs::MsdComponent::kZ);
+    if (f.found) {
+      const double err = std::isfinite(f.block_error) ? f.block_error : f.fit_error;
+      meas["D_star_z"] = measurement(
+          f.diffusion, err,
+          "Einstein fit over t* in [" + std::to_string(f.t_start) + ", " + std::to_string(f.t_end) +
+              "], " + (std::isfinite(f.block_error) ? "block error over origins" : "OLS error"));
+    } else {
+      meas["D_star_z"] = measurement(kNaN, kNaN, "no diffusive window found in the MSD");
+    }
+    arrays["msd"] = {{"lag_time", c.lag_time},
+                     {"origins", c.origins},
+                     {"z", estimates(c.msd[2])},
+                     {"y", estimates(c.msd[1])},
+                     {"nonaffine_x", estimates(c.nonaffine_x)},
+                     {"fit",
+                      {{"found", f.found},
+                       {"D", num(f.diffusion)},
+                       {"intercept", num(f.intercept)},
+                       {"t_start", num(f.t_start)},
+                       {"t_end", num(f.t_end)}}}};
+  }
+
+  // ---- Q6 ----
+  {
+    const obs::BondOrderSummary b = m.bonds->summary();
+    if (b.samples > 0 && !b.q.empty()) {
+      meas["Q6"] = measurement(b.q[0].mean, b.q[0].error, "cutoff 1.2 sigma, whole box");
+      meas["Q6_sqrtNb"] = measurement(b.q_sqrt_nb[0].mean, b.q_sqrt_nb[0].error,
+                                      "mean N_b = " + std::to_string(b.bonds[0].mean));
+    } else {
+      meas["Q6"] = measurement(kNaN, kNaN, "no production samples");
+      meas["Q6_sqrtNb"] = measurement(kNaN, kNaN, "no production samples");
+    }
+    std::vector<double> t, q;
+    for (const auto& smp : m.bonds->series()) {
+      t.push_back(smp.t);
+      q.push_back(smp.q_sqrt_nb.empty() ? kNaN : smp.q_sqrt_nb[0]);
+    }
+    arrays["q6"] = {{"t", thin(t, 400)}, {"q6_sqrt_nb", thin(q, 400)}, {"cutoff", m.settings.bond_cutoff}};
+  }
+
+  // ---- mixing ----
+  {
+    const obs::MixingSeries& ms = m.mixing->series();
+    const double lz = m.box.length[core::kGradient];
+    std::vector<double> t, a1;
+    for (std::size_t k = 0; k < ms.t.size(); ++k) {
+      if (ms.t[k] < m.t_eq - 1e-9) continue;
+      t.push_back(ms.t[k]);
+      a1.push_back(ms.a1[k]);
+    }
+    const double noise = 1.0 / std::sqrt(2.0 * static_cast<double>(m.scene.particles.count));
+    json fit_json = json::object();
+    try {
+      const obs::MixingDecayFit f = obs::fit_mixing_decay_auto(t, a1, lz, 1.0,
+                                                               obs::MixingGeometry::kPeriodic, noise);
+      // Error of a single mixing event. The fluctuation of A1 (s.d. `noise`) relaxes with the
+      // rate of the mode itself, so over a window of a few 1/lambda it is nearly one realisation:
+      // the fit's error, which treats the points as independent, is far too small. Estimate
+      // instead from the two ends of the window, taken as independent:
+      //   d lambda = noise sqrt(A1(t_lo)^-2 + A1(t_hi)^-2) / (t_hi - t_lo),
+      // with A1 from the fitted line; D* scales as lambda. The larger of the two is reported.
+      const double a_lo = std::exp(f.fit.intercept + f.fit.slope * f.t_lo);
+      const double a_hi = std::exp(f.fit.intercept + f.fit.slope * f.t_hi);
+      const double d_rate =
+          noise * std::sqrt(1.0 / (a_lo * a_lo) + 1.0 / (a_hi * a_hi)) / (f.t_hi - f.t_lo);
+      const double d_err = std::max(f.diffusion_error, f.diffusion * d_rate / f.rate);
+      meas["mixing_D_star"] = measurement(
+          f.diffusion, d_err,
+          "ln A1 slope over t* in [" + std::to_string(f.t_lo) + ", " + std::to_string(f.t_hi) +
+              "] (production); error of one mixing event from the A1 noise at the window ends "
+              "(fit error " + std::to_string(f.diffusion_error) + ")");
+      fit_json = {{"rate", f.rate}, {"D", f.diffusion}, {"t_lo", f.t_lo}, {"t_hi", f.t_hi},
+                  {"intercept", f.fit.intercept}};
+    } catch (const std::exception& e) {
+      meas["mixing_D_star"] = measurement(kNaN, kNaN, std::string("mixing fit failed: ") + e.what());
+    }
+    // Profiles at about 8 times, for the Fickian-series figure.
+    json snaps = json::array();
+    const std::size_t n = ms.t.size();
+    for (std::size_t j = 0; j < 8 && n > 0; ++j) {
+      const std::size_t k = std::min(n - 1, (j * (n - 1)) / 7);
+      snaps.push_back({{"t", ms.t[k]}, {"fraction", ms.fraction[k]}});
+    }
+    arrays["mixing"] = {{"z", ms.z},
+                        {"lz", lz},
+                        {"t", thin(ms.t, 600)},
+                        {"a1", thin(ms.a1, 600)},
+                        {"t_eq", m.t_eq},
+                        {"noise", noise},
+                        {"fit", fit_json},
+                        {"profiles", snaps}};
+  }
+
+  // ---- profiles ----
+  {
+    const obs::LayerProfile lp = m.profiles->result();
+    arrays["profile"] = {{"z", lp.z},
+                         {"lz", m.box.length[core::kGradient]},
+                         {"samples", lp.samples},
+                         {"solid_fraction", estimates(lp.solid_fraction)},
+                         {"velocity_x", estimates(lp.velocity[0])},
+                         {"T_x", estimates(lp.temperature[0])},
+                         {"T_y", estimates(lp.temperature[1])},
+                         {"T_z", estimates(lp.temperature[2])},
+                         {"T", estimates(lp.temperature_mean)}};
+    if (spins) {
+      arrays["profile"]["spin_y"] = estimates(lp.spin[1]);
+      arrays["profile"]["Theta"] = estimates(lp.rotational_temperature_mean);
+    }
+  }
+
+  // ---- velocity / spin PDFs ----
+  {
+    json pdf = json::object();
+    static const char* kAxes[3] = {"x", "y", "z"};
+    const double tz = get_num(meas["T_star_zz"]["value"]);
+    for (int a = 0; a < 3; ++a) {
+      const obs::Histogram& h = m.pdfs->velocity()[static_cast<std::size_t>(a)];
+      json entry = pdf_json(h.pdf());
+      try {
+        const obs::StretchedForm sf = obs::stretched_form(h);
+        entry["stretched"] = {{"ln_abs_v", sf.ln_abs_v}, {"y", sf.y}};
+        const double sd = std::sqrt(get_num(meas[a == 0 ? "T_star_xx" : a == 1 ? "T_star_yy" : "T_star_zz"]["value"]));
+        const obs::StretchedFit fit =
+            obs::fit_stretched_exponent(sf, m.settings.pdf_fit_lo * sd, m.settings.pdf_fit_hi * sd);
+        entry["slope"] = fit.exponent;
+        entry["slope_error"] = fit.exponent_error;
+        entry["intercept"] = fit.fit.intercept;
+        if (a == 2)
+          meas["pdf_slope_cz"] = measurement(
+              fit.exponent, fit.exponent_error,
+              "fit over |c_z| in [0.5, 3] sqrt(T_z*) (T_z* = " + std::to_string(tz) + ")");
+      } catch (const std::exception& e) {
+        if (a == 2) meas["pdf_slope_cz"] = measurement(kNaN, kNaN, e.what());
+      }
+      pdf[std::string("c_") + kAxes[a]] = entry;
+    }
+    if (spins) {
+      for (int a = 0; a < 3; ++a) {
+        const obs::Histogram& h = m.pdfs->spin()[static_cast<std::size_t>(a)];
+        json entry = pdf_json(h.pdf());
+        try {
+          const obs::StretchedForm sf = obs::stretched_form(h);
+          entry["stretched"] = {{"ln_abs_v", sf.ln_abs_v}, {"y", sf.y}};
+        } catch (const std::exception&) {
+        }
+        pdf[std::string("omega_") + kAxes[a]] = entry;
+      }
+    }
+    arrays["pdf"] = pdf;
+  }
+
+  json info = {{"n_particles", m.scene.particles.count},
+               {"solid_fraction", m.scene.particles.solid_fraction},
+               {"box", {m.box.length[0], m.box.length[1], m.box.length[2]}},
+               {"sample_interval", m.dt_sample},
+               {"equilibration", m.t_eq},
+               {"production", m.t_prod},
+               {"rough", spins},
+               {"seed", m.scene.seed}};
+  if (const auto* c = std::get_if<core::ConstantRestitution>(&m.scene.restitution)) {
+    info["restitution"] = "constant";
+    info["e0"] = c->e;
+  } else {
+    const auto& iv = std::get<core::ImpactVelocityRestitution>(m.scene.restitution);
+    info["restitution"] = "impact_velocity";
+    info["e0"] = iv.e0;
+    info["V0_star"] = iv.v0 / (m.scene.particles.diameter * m.scene.shear_rate());
+  }
+  if (const auto* r = std::get_if<core::RoughWalton>(&m.scene.tangential)) {
+    info["mu"] = r->mu;
+    info["beta0"] = r->beta0;
+  }
+  json summary_small = s;
+  summary_small.erase("scene");
+  return {{"measurements", meas}, {"arrays", arrays}, {"scene_info", info}, {"summary", summary_small}};
+}
+
+AlphaFit free_time_alpha(const json& record, double lo, double hi) {
+  const json& ft = record.at("arrays").at("free_time");
+  obs::LogHistogram h(ft.at("lo").get<double>(), ft.at("hi").get<double>(),
+                      ft.at("bins_per_decade").get<std::size_t>());
+  const auto edges = ft.at("edges").get<std::vector<double>>();
+  const auto counts = ft.at("counts").get<std::vector<std::uint64_t>>();
+  if (edges.size() != h.edges().size() || counts.size() + 1 != edges.size())
+    throw std::runtime_error("free-time histogram in the run record does not match its settings");
+  // Rebuild the histogram from its stored counts (one value at each bin's geometric centre).
+  for (std::size_t k = 0; k < counts.size(); ++k) {
+    const double c = std::sqrt(edges[k] * edges[k + 1]);
+    for (std::uint64_t n = 0; n < counts[k]; ++n) h.add(c);
+  }
+  const double mft = get_num(ft.at("mean_free_time"));
+  AlphaFit out;
+  if (!std::isfinite(mft)) {
+    out.alpha = out.error = kNaN;
+    return out;
+  }
+  try {
+    const obs::PowerLawFit f = obs::fit_power_law_max_likelihood(h, lo * mft, hi * mft);
+    out.alpha = f.exponent;
+    out.error = f.exponent_error;
+    out.tau_lo = f.tau_lo;
+    out.tau_hi = f.tau_hi;
+    out.samples = f.samples;
+  } catch (const std::exception&) {
+    out.alpha = out.error = kNaN;
+  }
+  return out;
+}
+
+}  // namespace granular::compare::validation

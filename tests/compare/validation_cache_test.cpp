@@ -1,0 +1,158 @@
+/// Tier: unit (tiny simulations of 64 spheres, ~1 s in all). Cache and resume behaviour of
+/// `granular validate` (compare/validation/runner.hpp): cases sharing a scene share one run,
+/// finished cases and runs are not repeated, an edited case is re-evaluated without re-running,
+/// a new code version invalidates everything, and an interrupted suite continues with what is
+/// missing. Fixed seed (11) in the scene below.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "compare/validation/runner.hpp"
+
+namespace granular::compare::validation {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string scene(double phi) {
+  std::ostringstream s;
+  s << R"(
+[scene]
+version = 1
+seed = 11
+[scene.particles]
+count = 64
+diameter = "1 mm"
+density = "2500 kg/m^3"
+solid_fraction = )" << phi << R"(
+[scene.collision]
+restitution = "constant"
+e = 0.9
+[scene.boundary]
+type = "lees_edwards"
+shear_rate = "1 1/s"
+[scene.initial]
+melt_collisions_per_particle = 2
+[scene.run]
+equilibration_strain = 1
+duration_strain = 4
+[scene.output]
+sample_interval_strain = 0.1
+)";
+  return s.str();
+}
+
+std::string case_text(const std::string& observable, double phi, const std::string& reference,
+                      const std::string& tolerance) {
+  return "version = 1\ndescription = \"cache test\"\nsuite = \"quick\"\n" + scene(phi) +
+         "\n[measure]\nobservable = \"" + observable + "\"\n\n[reference]\n" + reference +
+         "\n\n[tolerance]\n" + tolerance + "\nreason = \"test\"\n";
+}
+
+class ValidationCache : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / "granular_validation_cache_test";
+    fs::remove_all(root_);
+    fs::create_directories(root_ / "cases");
+    write("a", case_text("T_star", 0.2, "type = \"published\"\nvalue = 1.0\nsource = \"t\"", "kind = \"abs\"\nvalue = 100"));
+    write("b", case_text("Q6_sqrtNb", 0.2, "type = \"published\"\nvalue = 1.0\nsource = \"t\"", "kind = \"abs\"\nvalue = 100"));
+    write("c", case_text("T_star", 0.2, "type = \"case\"\ncase = \"a\"", "kind = \"abs\"\nvalue = 100"));
+    write("d", case_text("T_star", 0.3, "type = \"published\"\nvalue = 1.0\nsource = \"t\"", "kind = \"abs\"\nvalue = 100"));
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  void write(const std::string& name, const std::string& text) {
+    std::ofstream(root_ / "cases" / (name + ".toml")) << text;
+  }
+  SuiteResult run(const std::string& version = "v1") {
+    SuiteOptions o;
+    o.case_dir = (root_ / "cases").string();
+    o.out_dir = (root_ / "out").string();
+    o.suite = "quick";
+    o.code_version = version;
+    o.progress_interval_s = 1e9;
+    std::ostringstream log;
+    return run_suite(o, log);
+  }
+  static const CaseResult& find(const SuiteResult& r, const std::string& name) {
+    for (const auto& c : r.cases)
+      if (c.name == name) return c;
+    throw std::runtime_error("no case " + name);
+  }
+  fs::path root_;
+};
+
+TEST_F(ValidationCache, SharedRunsCachedCasesAndResume) {
+  // First pass: a, b, c share one scene (phi = 0.2), d has its own: 2 runs.
+  SuiteResult r1 = run();
+  EXPECT_EQ(r1.runs_total, 2);
+  EXPECT_EQ(r1.runs_executed, 2);
+  ASSERT_EQ(r1.cases.size(), 4u);
+  for (const auto& c : r1.cases) {
+    EXPECT_EQ(c.status, "PASS") << c.name << ": " << c.note;
+    EXPECT_FALSE(c.cached);
+  }
+  EXPECT_EQ(find(r1, "a").run, find(r1, "b").run);
+  EXPECT_NE(find(r1, "a").run, find(r1, "d").run);
+  // c measures T* of the same run as a, so the reference equals the measurement exactly.
+  EXPECT_EQ(find(r1, "c").reference.value, find(r1, "a").measured.value);
+  EXPECT_TRUE(fs::exists(root_ / "out" / "runs" / (find(r1, "a").run + ".json")));
+  EXPECT_TRUE(fs::exists(root_ / "out" / "cases" / "b.json"));
+
+  // Second pass: nothing to do.
+  SuiteResult r2 = run();
+  EXPECT_EQ(r2.runs_executed, 0);
+  for (const auto& c : r2.cases) {
+    EXPECT_TRUE(c.cached) << c.name;
+    EXPECT_EQ(c.measured.value, find(r1, c.name).measured.value);
+  }
+
+  // Editing a case (its tolerance) re-evaluates it from the stored run record.
+  write("b", case_text("Q6_sqrtNb", 0.2, "type = \"published\"\nvalue = 1.0\nsource = \"t\"", "kind = \"abs\"\nvalue = 1e-9"));
+  SuiteResult r3 = run();
+  EXPECT_EQ(r3.runs_executed, 0);
+  EXPECT_FALSE(find(r3, "b").cached);
+  EXPECT_EQ(find(r3, "b").status, "FAIL");  // Q6 sqrt(N_b) is not 1 to 1e-9
+  EXPECT_TRUE(find(r3, "a").cached);
+
+  // An interrupted suite: d's run never finished (no run record, no case result).
+  fs::remove(root_ / "out" / "runs" / (find(r1, "d").run + ".json"));
+  fs::remove(root_ / "out" / "cases" / "d.json");
+  SuiteResult r4 = run();
+  EXPECT_EQ(r4.runs_executed, 1);
+  EXPECT_TRUE(find(r4, "a").cached);
+  EXPECT_FALSE(find(r4, "d").cached);
+  // Same seed, same code: the rerun reproduces the first measurement bit for bit.
+  EXPECT_EQ(find(r4, "d").measured.value, find(r1, "d").measured.value);
+
+  // A damaged case result is recomputed, not trusted.
+  std::ofstream(root_ / "out" / "cases" / "a.json") << "{ not json";
+  SuiteResult r5 = run();
+  EXPECT_EQ(r5.runs_executed, 0);
+  EXPECT_FALSE(find(r5, "a").cached);
+  EXPECT_EQ(find(r5, "a").status, "PASS");
+
+  // A new code version invalidates runs and cases.
+  SuiteResult r6 = run("v2");
+  EXPECT_EQ(r6.runs_executed, 2);
+  for (const auto& c : r6.cases) EXPECT_FALSE(c.cached) << c.name;
+  EXPECT_NE(find(r6, "a").run, find(r1, "a").run);
+}
+
+TEST_F(ValidationCache, UnknownOnlyNameAndBadCaseFileFailBeforeAnythingRuns) {
+  SuiteOptions o;
+  o.case_dir = (root_ / "cases").string();
+  o.out_dir = (root_ / "out").string();
+  o.only = {"zzz"};
+  std::ostringstream log;
+  EXPECT_THROW(run_suite(o, log), std::invalid_argument);
+  write("e", "version = 1\n");
+  o.only = {};
+  EXPECT_THROW(run_suite(o, log), CaseFileError);
+  EXPECT_FALSE(fs::exists(root_ / "out" / "runs") && !fs::is_empty(root_ / "out" / "runs"));
+}
+
+}  // namespace
+}  // namespace granular::compare::validation
