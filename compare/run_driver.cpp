@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "compare/progress.hpp"
 #include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/observables/basic_observables.hpp"
@@ -29,19 +30,7 @@ volatile std::sig_atomic_t g_interrupt_requested = 0;  // NOLINT
 
 extern "C" void on_interrupt(int /*signal*/) { g_interrupt_requested = 1; }
 
-using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-std::string hms(double s) {
-  if (!std::isfinite(s) || s < 0) return "--:--:--";
-  const auto t = static_cast<long>(s + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  return buf;
-}
 
 /// Block-averaged mean and standard error of a sampled series (core::observables::block_estimate
 /// with at most `blocks` blocks; a series too short for two blocks has no error estimate).

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "compare/progress.hpp"
 #include "compare/run_driver.hpp"
 #include "compare/validation/references.hpp"
 #include "compare/validation/run_analysis.hpp"
@@ -25,20 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-std::string hms(double s) {
-  if (!std::isfinite(s) || s < 0) return "--:--:--";
-  const auto t = static_cast<long>(s + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  return buf;
-}
 
 json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 double get_num(const json& j) { return j.is_number() ? j.get<double>() : kNaN; }

@@ -1,6 +1,7 @@
 #pragma once
 /// @file error.hpp
 /// Exception types carrying context. No error codes, no globals.
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -16,6 +17,20 @@ class SceneError : public std::runtime_error {
  private:
   std::string key_;
 };
+
+/// A value as written in error messages (10 significant digits).
+inline std::string format_value(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+/// Throws SceneError(key, value, allowed) unless `ok`.
+inline void require_scene(bool ok, const std::string& key, double value,
+                          const std::string& allowed) {
+  if (!ok) throw SceneError(key, format_value(value), allowed);
+}
 
 /// A simulation that cannot continue (e.g. inelastic collapse, time step too large).
 class SimulationError : public std::runtime_error {

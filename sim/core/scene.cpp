@@ -11,15 +11,8 @@
 namespace granular::core {
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
-
 void require(bool ok, const std::string& key, double value, const std::string& allowed) {
-  if (!ok) throw SceneError(key, fmt(value), allowed);
+  require_scene(ok, key, value, allowed);
 }
 
 }  // namespace
@@ -103,7 +96,7 @@ void validate(const Scene& s) {
   if (init.placement == Placement::kFccMelt) {
     const double phi_max = fcc_layout(p.count, p.box_aspect).max_solid_fraction;
     require(p.solid_fraction <= phi_max, "particles.solid_fraction", p.solid_fraction,
-            "the FCC-melt initial state reaches at most " + fmt(phi_max) +
+            "the FCC-melt initial state reaches at most " + format_value(phi_max) +
                 " for this N and box aspect");
     require(init.melt_collisions_per_particle >= 0.0, "initial.melt_collisions_per_particle",
             init.melt_collisions_per_particle, "must be >= 0");

@@ -8,15 +8,8 @@
 namespace granular::dem {
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
-
 void require(bool ok, const std::string& key, double v, const std::string& allowed) {
-  if (!ok) throw core::SceneError("dem." + key, fmt(v), allowed);
+  core::require_scene(ok, "dem." + key, v, allowed);
 }
 
 NormalKind parse_normal(const std::string& s) {

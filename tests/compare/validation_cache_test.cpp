@@ -54,7 +54,10 @@ std::string case_text(const std::string& observable, double phi, const std::stri
 class ValidationCache : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / "granular_validation_cache_test";
+    // One folder per test: ctest runs the tests of this fixture in parallel.
+    root_ = fs::temp_directory_path() /
+            (std::string("granular_validation_cache_test_") +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(root_);
     fs::create_directories(root_ / "cases");
     write("a", case_text("T_star", 0.2, "type = \"published\"\nvalue = 1.0\nsource = \"t\"", "kind = \"abs\"\nvalue = 100"));
