@@ -28,14 +28,6 @@ find_package(tomlplusplus REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
 
-# Code version recorded in every output file.
-execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-  OUTPUT_VARIABLE GRANULAR_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GRANULAR_GIT_DESCRIBE)
-  set(GRANULAR_GIT_DESCRIBE "unknown")
-endif()
-
 add_library(granular_warnings INTERFACE)
 target_compile_options(granular_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${GRANULAR_WARNINGS_AS_ERRORS}>:-Werror>

@@ -12,7 +12,13 @@ add_library(granular::compare ALIAS granular_compare)
 target_link_libraries(granular_compare PUBLIC granular_core granular_theory granular_edmd granular_dem granular_io
   PRIVATE nlohmann_json::nlohmann_json granular_warnings)
 
+add_custom_target(granular_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  COMMENT "code version")
 add_executable(granular
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   cli/main.cpp
   cli/run_command.cpp
   cli/validate_command.cpp
@@ -20,9 +26,9 @@ add_executable(granular
   cli/contact_command.cpp
   cli/theory_command.cpp
 )
-target_compile_definitions(granular PRIVATE GRANULAR_VERSION="${GRANULAR_GIT_DESCRIBE}")
 target_link_libraries(granular PRIVATE granular_compare granular_edmd granular_dem granular_io
   granular_theory CLI11::CLI11 nlohmann_json::nlohmann_json granular_warnings)
+add_dependencies(granular granular_version)
 set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # validation (issue 4): case files are TOML; the effective-restitution quadrature uses Boost.Math.
 target_link_libraries(granular_compare PRIVATE tomlplusplus::tomlplusplus Boost::headers)

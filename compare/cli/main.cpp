@@ -6,10 +6,6 @@
 
 #include "compare/cli/commands.hpp"
 
-namespace granular::cli {
-const char* code_version() { return GRANULAR_VERSION; }
-}  // namespace granular::cli
-
 int main(int argc, char** argv) {
   CLI::App app{"granular: simulations of sheared granular flows checked against kinetic theory"};
   app.set_version_flag("--version", std::string("granular ") + granular::cli::code_version());
