@@ -38,9 +38,11 @@ void run_events(benchmark::State& state, std::int64_t n, double phi, std::int64_
   const double rss0 = resident_bytes();
   auto engine = edmd::make_engine(shear_scene(n, phi));
   const double rss1 = resident_bytes();
-  // Reach the sheared steady state (about 10 strain units) before timing.
+  // Reach the sheared steady state (about 10 strain units) before timing; the largest systems
+  // get 2 strain units (time per event is insensitive to the exact state once sheared).
   double t = 0.0;
-  while (t < 10.0) engine->advance_to(t += 0.5);
+  const double warmup = n >= 100000 ? 2.0 : 10.0;
+  while (t < warmup) engine->advance_to(t += 0.5);
   std::int64_t collisions = 0, all = 0, crossings = 0;
   for (auto _ : state) {
     const auto c0 = engine->counters();

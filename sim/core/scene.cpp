@@ -121,7 +121,9 @@ void validate(const Scene& s) {
   require(r.collisions_per_particle >= 0.0, "run.collisions_per_particle",
           r.collisions_per_particle, "must be >= 0");
   require(r.duration > 0.0 || r.max_events > 0 || r.collisions_per_particle > 0.0, "run.duration",
-          r.duration, "give run.duration, run.strain, run.max_events or run.collisions_per_particle");
+          r.duration,
+          "give run.duration (or run.duration_strain), run.max_events or "
+          "run.collisions_per_particle");
   const auto& o = s.output;
   require(o.sample_interval >= 0.0, "output.sample_interval", o.sample_interval, "must be >= 0 s");
   require(o.snapshot_interval >= 0.0, "output.snapshot_interval", o.snapshot_interval,

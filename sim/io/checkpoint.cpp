@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "sim/io/hdf5.hpp"
+#include "sim/io/flatten.hpp"
 
 namespace granular::io {
 namespace {
@@ -28,21 +29,7 @@ constexpr std::array<std::pair<const char*, std::int64_t core::EngineCounters::*
     {"force_evaluations", &core::EngineCounters::force_evaluations},
 }};
 
-std::vector<double> flatten(const std::vector<core::Vec3>& v) {
-  std::vector<double> out(3 * v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    for (int d = 0; d < 3; ++d) out[3 * i + static_cast<std::size_t>(d)] = v[i][d];
-  }
-  return out;
-}
-
-std::vector<std::int32_t> flatten(const std::vector<core::Int3>& v) {
-  std::vector<std::int32_t> out(3 * v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    for (int d = 0; d < 3; ++d) out[3 * i + static_cast<std::size_t>(d)] = v[i][d];
-  }
-  return out;
-}
+using detail::flatten;
 
 void check_name(const std::string& kind, const std::string& name) {
   if (name.empty() || name == "." || name.find('/') != std::string::npos) {

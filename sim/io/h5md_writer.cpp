@@ -6,27 +6,15 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "sim/io/flatten.hpp"
+
 namespace granular::io {
 namespace {
 
 constexpr std::array<std::int64_t, 2> kH5mdVersion = {1, 1};
 constexpr std::array<std::int64_t, 2> kUnitsModuleVersion = {1, 0};
 
-std::vector<double> flatten(const std::vector<core::Vec3>& v) {
-  std::vector<double> out(3 * v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    for (int d = 0; d < 3; ++d) out[3 * i + static_cast<std::size_t>(d)] = v[i][d];
-  }
-  return out;
-}
-
-std::vector<std::int32_t> flatten(const std::vector<core::Int3>& v) {
-  std::vector<std::int32_t> out(3 * v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    for (int d = 0; d < 3; ++d) out[3 * i + static_cast<std::size_t>(d)] = v[i][d];
-  }
-  return out;
-}
+using detail::flatten;
 
 std::vector<std::uint64_t> with_frames(std::vector<std::uint64_t> sample_shape) {
   sample_shape.insert(sample_shape.begin(), 0);
