@@ -232,6 +232,13 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   j["cell_crossings"] = cf.cell_crossings - c0.cell_crossings;
   j["invalid_events"] = cf.invalid_events - c0.invalid_events;
   j["regularised_collisions"] = cf.regularised - c0.regularised;
+  j["rapid_collisions"] = cf.rapid - c0.rapid;
+  if (cf.rapid - c0.rapid > 0 && !opt.quiet)
+    std::fprintf(stderr,
+                 "[granular] warning: %lld collisions followed the particle's previous one within "
+                 "1e-10 max(1, t) time units: inelastic collapse; regularise with collision.tc "
+                 "(TC model)\n",
+                 static_cast<long long>(cf.rapid - c0.rapid));
   j["steps"] = cf.steps - c0.steps;
   j["force_evaluations"] = cf.force_evaluations - c0.force_evaluations;
   j["wall_time_s"] = loop_wall;
