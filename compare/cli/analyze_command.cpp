@@ -20,6 +20,7 @@
 #include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
 #include "sim/io/hdf5.hpp"
+#include "compare/validation/json_number.hpp"
 
 namespace granular::cli {
 namespace {
@@ -27,6 +28,7 @@ namespace {
 namespace obs = core::observables;
 namespace h5 = io::h5;
 using nlohmann::json;
+using compare::validation::num;
 
 struct AnalyzeArgs {
   std::string file;
@@ -42,7 +44,6 @@ struct AnalyzeArgs {
   bool json_out = false;
 };
 
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 json estimates(const std::vector<obs::Estimate>& v) {
   json m = json::array(), e = json::array();

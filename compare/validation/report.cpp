@@ -14,6 +14,7 @@
 
 #include "compare/validation/references.hpp"
 #include "theory/radial_distribution.hpp"
+#include "compare/validation/json_number.hpp"
 
 namespace granular::compare::validation {
 namespace {
@@ -22,7 +23,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 std::string law_key(const RestitutionLaw& l) {
   char buf[96];

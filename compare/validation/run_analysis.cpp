@@ -12,6 +12,7 @@
 #include "sim/core/observables/layer_profiles.hpp"
 #include "sim/core/observables/mixing.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
+#include "compare/validation/json_number.hpp"
 
 namespace granular::compare::validation {
 namespace {
@@ -20,9 +21,6 @@ namespace obs = core::observables;
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// JSON has no NaN: write null, read null back as NaN.
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-double get_num(const json& j) { return j.is_number() ? j.get<double>() : kNaN; }
 
 json measurement(double value, double error, const std::string& note = "") {
   json m = {{"value", num(value)}, {"error", num(error)}};

@@ -20,6 +20,7 @@
 #include "compare/run_driver.hpp"
 #include "compare/validation/references.hpp"
 #include "compare/validation/run_analysis.hpp"
+#include "compare/validation/json_number.hpp"
 
 namespace granular::compare::validation {
 namespace {
@@ -29,8 +30,6 @@ using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-double get_num(const json& j) { return j.is_number() ? j.get<double>() : kNaN; }
 
 void write_atomic(const fs::path& path, const json& j) {
   fs::create_directories(path.parent_path());
