@@ -26,16 +26,7 @@ struct ErkDormandPrince::Impl {
   }
 
   static int rhs_trampoline(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-    auto* self = static_cast<Impl*>(user_data);
-    try {
-      const auto n = static_cast<std::size_t>(self->size);
-      self->rhs(t, std::span<const double>(N_VGetArrayPointer(y), n),
-                std::span<double>(N_VGetArrayPointer(ydot), n));
-      return 0;
-    } catch (...) {
-      self->pending = std::current_exception();
-      return -1;
-    }
+    return call_rhs<Impl>(t, y, ydot, user_data);
   }
 
   static int root_trampoline(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
