@@ -4,3 +4,5 @@ add_library(granular_edmd STATIC
 )
 add_library(granular::edmd ALIAS granular_edmd)
 target_link_libraries(granular_edmd PUBLIC granular_core Boost::headers GSL::gsl PRIVATE granular_warnings)
+# sqrt in the collision scan never sees a negative argument; without errno it vectorises.
+set_source_files_properties(engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

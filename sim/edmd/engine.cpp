@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <random>
 #include <sstream>
 #include <vector>
@@ -10,6 +9,7 @@
 #include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/lattice.hpp"
+#include "sim/edmd/cell_rows.hpp"
 #include "sim/edmd/collision_rules.hpp"
 #include "sim/edmd/event_queue.hpp"
 #include "sim/edmd/prediction.hpp"
@@ -31,15 +31,6 @@ struct Physics {
   double tc = 0.0;  ///< collapse guard (reduced time)
 };
 
-/// Per-particle hot data: one 64-byte cache line.
-struct alignas(64) Body {
-  Vec3 x;               ///< position at local time t
-  Vec3 v;               ///< velocity
-  double t = 0.0;       ///< local time (delayed-state streaming)
-  std::int32_t next = -1;     ///< next particle in the same cell
-  std::uint32_t ncoll = 0;    ///< collision counter (invalidates partners' predictions)
-};
-
 /// The pending event of one particle.
 struct PendingEvent {
   double t_coll = kNever;
@@ -48,9 +39,6 @@ struct PendingEvent {
   std::uint32_t partner_count = 0;
   std::int8_t transit_kind = -1;  ///< 2*d + (up ? 1 : 0) for axis d, 6/7 for strip -/+
 };
-
-/// Events per particle between two re-sorts of the particle slots by cell.
-constexpr double kReorderEvents = 20.0;
 
 constexpr std::int8_t kStripDown = 6;
 constexpr std::int8_t kStripUp = 7;
@@ -67,54 +55,42 @@ class EdmdEngine final : public core::Engine {
   [[nodiscard]] double time() const override { return time_; }
   [[nodiscard]] core::EngineCounters counters() const override { return counters_; }
   void add_observer(core::Observer* o) override { observers_.push_back(o); }
-  void reset_counters() override {
-    counters_ = {};
-    next_reorder_ = static_cast<std::int64_t>(kReorderEvents * static_cast<double>(n_)) + 1;
-  }
+  void reset_counters() override { counters_ = {}; }
 
   void advance_to(double t_end) override {
     while (queue_.top_key() <= t_end) {
-      if (counters_.events >= next_reorder_) {
-        // Periodic re-sort of the slots by cell (memory locality), every kReorderEvents events
-        // per particle: deterministic, and restored identically from a checkpoint.
-        time_ = now_;
-        const core::ParticleState snapshot = state();
-        restore(snapshot, restart_extra());
-        continue;
-      }
       const std::size_t i = queue_.top();
       const PendingEvent& ev = events_[i];
       ++counters_.events;
       guard_progress(ev);
       if (ev.t_coll <= ev.t_transit) {
         const auto j = static_cast<std::size_t>(ev.partner);
-        if (body_[j].ncoll != ev.partner_count) {
+        set_now(ev.t_coll);
+        if (ncoll_[j] != ev.partner_count) {
           ++counters_.invalid_events;
-          now_ = ev.t_coll;
           predict(i);
           continue;
         }
-        now_ = ev.t_coll;
         collide(i, j);
       } else {
-        now_ = ev.t_transit;
+        set_now(ev.t_transit);
         transit(i, ev.transit_kind);
       }
     }
     time_ = std::max(time_, t_end);
-    now_ = time_;
+    set_now(time_);
   }
 
   const core::ParticleState& state() override {
     sync_.time = time_;
     sync_.box.le_offset = offset(time_);
-    for (std::size_t k = 0; k < n_; ++k) {
-      const std::size_t i = id_[k];
-      sync_.x[i] = body_[k].x + body_[k].v * (time_ - body_[k].t);
-      sync_.v[i] = body_[k].v;
-      if constexpr (kRough) sync_.omega[i] = spin_[k];
-      sync_.image[i] = image_[k];
-      sync_.le_shift_x[i] = le_shift_[k];
+    for (std::size_t i = 0; i < n_; ++i) {
+      const HotSlot& h = rows_.at(i);
+      sync_.x[i] = h.x + h.v * (time_ - h.t);
+      sync_.v[i] = h.v;
+      if constexpr (kRough) sync_.omega[i] = spin_[i];
+      sync_.image[i] = image_[i];
+      sync_.le_shift_x[i] = le_shift_[i];
     }
     return sync_;
   }
@@ -124,56 +100,41 @@ class EdmdEngine final : public core::Engine {
     e.integer["counters"] = {counters_.events,         counters_.collisions,
                              counters_.cell_crossings, counters_.invalid_events,
                              counters_.regularised,    counters_.rapid};
-    std::vector<double> t_last(n_);
-    for (std::size_t k = 0; k < n_; ++k) t_last[id_[k]] = t_last_coll_[k];
-    e.real["t_last_collision"] = std::move(t_last);
+    e.real["t_last_collision"] = t_last_coll_;
     return e;
   }
 
-  /// (Re)builds the engine from a synchronised state: particles are stored in slots sorted by
-  /// cell (z, y, x), so the 27 cells scanned by a prediction are close in memory; id_ maps slots
-  /// back to particle ids, which is all observers and outputs ever see. The live run calls this
-  /// at checkpoints and every kReorderEvents events per particle, so a restart rebuilds exactly
-  /// the same engine.
+  /// (Re)builds the engine from a synchronised state. The hot data is laid out in cell order
+  /// (CellRows), and inside a cell by particle id, so a run that calls this at its checkpoints
+  /// (as the run driver does) and a restart from such a checkpoint hold identical engines.
   void restore(const core::ParticleState& s, const core::RestartExtra& extra) override {
     n_ = s.size();
     box_ = s.box;
-    time_ = now_ = s.time;
+    time_ = s.time;
+    set_now(s.time);
     sync_ = s;
     if (kRough && sync_.omega.size() != n_) sync_.omega.assign(n_, Vec3::Zero());
     if (sync_.image.size() != n_) sync_.image.assign(n_, Int3::Zero());
     if (sync_.le_shift_x.size() != n_) sync_.le_shift_x.assign(n_, 0.0);
     if (sync_.species.size() != n_) sync_.species.assign(n_, 0);
     setup_grid();
-    std::vector<std::size_t> key(n_);
+    cell_.resize(n_);
+    std::vector<HotSlot> hot(n_);
     for (std::size_t i = 0; i < n_; ++i) {
-      Int3 c;
-      for (int d = 0; d < 3; ++d) c[d] = floor_cell(s.x[i][d], d);
-      key[i] = cell_index(c);
+      for (int d = 0; d < 3; ++d) cell_[i][d] = floor_cell(s.x[i][d], d);
+      hot[i].x = s.x[i];
+      hot[i].v = s.v[i];
+      hot[i].t = s.time;
     }
-    id_.resize(n_);
-    std::iota(id_.begin(), id_.end(), 0);
-    std::stable_sort(id_.begin(), id_.end(),
-                     [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
-    const std::vector<double>* t_last = nullptr;
+    rows_.build(nc_, cell_, std::move(hot));
+    image_ = sync_.image;
+    le_shift_ = sync_.le_shift_x;
+    if constexpr (kRough) spin_ = sync_.omega;
+    ncoll_.assign(n_, 0);
+    t_last_coll_.assign(n_, -kNever);
     if (auto it = extra.real.find("t_last_collision");
         it != extra.real.end() && it->second.size() == n_)
-      t_last = &it->second;
-    body_.assign(n_, Body{});
-    image_.resize(n_);
-    le_shift_.resize(n_);
-    t_last_coll_.assign(n_, -kNever);
-    if constexpr (kRough) spin_.resize(n_);
-    for (std::size_t k = 0; k < n_; ++k) {
-      const std::size_t i = id_[k];
-      body_[k].x = s.x[i];
-      body_[k].v = s.v[i];
-      body_[k].t = s.time;
-      image_[k] = sync_.image[i];
-      le_shift_[k] = sync_.le_shift_x[i];
-      if constexpr (kRough) spin_[k] = sync_.omega[i];
-      if (t_last) t_last_coll_[k] = (*t_last)[i];
-    }
+      t_last_coll_ = it->second;
     rapid_.assign(n_, 0);
     if (auto it = extra.integer.find("counters");
         it != extra.integer.end() && it->second.size() == 6) {
@@ -185,23 +146,18 @@ class EdmdEngine final : public core::Engine {
       counters_.regularised = c[4];
       counters_.rapid = c[5];
     }
-    const auto period = static_cast<std::int64_t>(kReorderEvents * static_cast<double>(n_)) + 1;
-    next_reorder_ = (counters_.events / period + 1) * period;
-    build_cells();
+    strip_.assign(n_, -1);
+    for (std::size_t i = 0; i < n_; ++i) strip_[i] = compute_strip(i);
     events_.assign(n_, PendingEvent{});
     queue_.resize(n_);
     for (std::size_t i = 0; i < n_; ++i) predict(i);
   }
 
   [[nodiscard]] std::size_t memory_bytes() const override {
-    return body_.capacity() * sizeof(Body) +
-                                             events_.capacity() * sizeof(PendingEvent) +
-                                             queue_.memory_bytes() +
-                                             cell_.capacity() * sizeof(Int3) +
-                                             prev_.capacity() * sizeof(std::int32_t) +
-                                             strip_.capacity() * sizeof(std::int32_t) +
-                                             t_last_coll_.capacity() * sizeof(double) +
-           rapid_.capacity() * sizeof(std::int32_t) + head_.capacity() * sizeof(std::int32_t) +
+    return rows_.memory_bytes() + events_.capacity() * sizeof(PendingEvent) +
+           queue_.memory_bytes() + cell_.capacity() * sizeof(Int3) +
+           strip_.capacity() * sizeof(std::int32_t) + ncoll_.capacity() * sizeof(std::uint32_t) +
+           t_last_coll_.capacity() * sizeof(double) + rapid_.capacity() * sizeof(std::int32_t) +
            spin_.capacity() * sizeof(Vec3) + image_.capacity() * sizeof(Int3) +
            le_shift_.capacity() * sizeof(double);
   }
@@ -233,12 +189,21 @@ class EdmdEngine final : public core::Engine {
   }
 
   [[nodiscard]] Vec3 position(std::size_t i, double t) const {
-    return body_[i].x + body_[i].v * (t - body_[i].t);
+    const HotSlot& h = rows_.at(i);
+    return h.x + h.v * (t - h.t);
   }
 
-  void sync(std::size_t i) {
-    body_[i].x += body_[i].v * (now_ - body_[i].t);
-    body_[i].t = now_;
+  /// Brings particle i's stored state up to now_ and returns it.
+  HotSlot& sync(std::size_t i) {
+    HotSlot& h = rows_.at(i);
+    h.x += h.v * (now_ - h.t);
+    h.t = now_;
+    return h;
+  }
+
+  void set_now(double t) {
+    now_ = t;
+    offset_now_ = offset(t);
   }
 
   // ---- cells ----------------------------------------------------------------------------
@@ -257,47 +222,9 @@ class EdmdEngine final : public core::Engine {
     }
   }
 
-  void build_cells() {
-    head_.assign(static_cast<std::size_t>(nc_[0]) * nc_[1] * nc_[2], -1);
-    cell_.assign(n_, Int3::Zero());
-    prev_.assign(n_, -1);
-    strip_.assign(n_, -1);
-    // Insert in reverse slot order so that each cell's list runs in increasing slot order.
-    for (std::size_t k = n_; k-- > 0;) {
-      Int3 c;
-      for (int d = 0; d < 3; ++d) c[d] = floor_cell(body_[k].x[d], d);
-      cell_[k] = c;
-      insert(k);
-      strip_[k] = compute_strip(k);
-    }
-  }
-
   [[nodiscard]] std::int32_t floor_cell(double x, int d) const {
     auto c = static_cast<std::int32_t>(std::floor((x + 0.5 * box_.length[d]) / cw_[d]));
     return std::clamp(c, 0, nc_[d] - 1);
-  }
-
-  [[nodiscard]] std::size_t cell_index(const Int3& c) const {
-    return (static_cast<std::size_t>(c[2]) * nc_[1] + c[1]) * nc_[0] + c[0];
-  }
-
-  void insert(std::size_t i) {
-    const std::size_t k = cell_index(cell_[i]);
-    body_[i].next = head_[k];
-    prev_[i] = -1;
-    if (head_[k] >= 0) prev_[head_[k]] = static_cast<std::int32_t>(i);
-    head_[k] = static_cast<std::int32_t>(i);
-  }
-
-  void remove(std::size_t i) {
-    const std::int32_t nx = body_[i].next;
-    const std::int32_t pv = prev_[i];
-    if (pv >= 0) {
-      body_[pv].next = nx;
-    } else {
-      head_[cell_index(cell_[i])] = nx;
-    }
-    if (nx >= 0) prev_[nx] = pv;
   }
 
   /// Strip cell: the x cell of the opposite boundary layer's grid that particle i faces across
@@ -305,12 +232,13 @@ class EdmdEngine final : public core::Engine {
   [[nodiscard]] std::int32_t compute_strip(std::size_t i) const {
     if (phys_.shear_rate == 0.0) return -1;
     const std::int32_t cz = cell_[i][2];
-    const double d = offset(now_);
+    const double d = offset_now_;
+    const double x = position(i, now_)[0];
     double u;
     if (cz == nc_[2] - 1) {
-      u = body_[i].x[0] - d;  // top layer seen from the bottom grid
+      u = x - d;  // top layer seen from the bottom grid
     } else if (cz == 0) {
-      u = body_[i].x[0] + d;  // bottom layer seen from the top grid
+      u = x + d;  // bottom layer seen from the top grid
     } else {
       return -1;
     }
@@ -340,10 +268,11 @@ class EdmdEngine final : public core::Engine {
     double sz[3];
     bool across[3];
     double svx[3];           ///< LE velocity jump of the image layer
+    bool run[2];             ///< [across]: the 3 x cells are consecutive with one image shift
   };
 
   NeighbourPlan make_plan(std::size_t i, const Vec3& xi) const {
-    NeighbourPlan p;
+    NeighbourPlan p{};
     const Int3& c = cell_[i];
     const Vec3& L = box_.length;
     for (int k = 0; k < 3; ++k) {
@@ -396,52 +325,68 @@ class EdmdEngine final : public core::Engine {
         }
       }
     }
+    for (int a = 0; a < 2; ++a)
+      p.run[a] = p.cx[a][1] == p.cx[a][0] + 1 && p.cx[a][2] == p.cx[a][1] + 1 &&
+                 p.sx[a][1] == p.sx[a][0] && p.sx[a][2] == p.sx[a][0];
     return p;
   }
 
+  /// Tests particle i against the particles in slots [from, to), all seen through the same
+  /// image shift (base = shift - x_i) and LE velocity jump svx. Particle i itself needs no test:
+  /// its relative velocity is exactly zero, so b = 0 and it is never "approaching".
+  void scan_slots(std::size_t from, std::size_t to, const Vec3& base, const Vec3& vi,
+                  double svx, Candidate& best) const {
+    const HotSlot* s = rows_.data();
+    // Plain scalars: no partial writes to a vector that is then re-read whole (a store-forwarding
+    // stall that cost a fifth of the scan).
+    const double bx = base[0], by = base[1], bz = base[2];
+    const double ux = vi[0] - svx, uy = vi[1], uz = vi[2];
+    const double now = now_;
+    double best_t = best.t;
+    std::int32_t best_j = best.partner;
+    for (std::size_t k = from; k < to; ++k) {
+      const HotSlot& h = s[k];
+      const double dt = now - h.t;
+      const double rx = h.x[0] + h.v[0] * dt + bx;
+      const double ry = h.x[1] + h.v[1] * dt + by;
+      const double rz = h.x[2] + h.v[2] * dt + bz;
+      const double gx = h.v[0] - ux, gy = h.v[1] - uy, gz = h.v[2] - uz;
+      // Cheap pre-test, one rarely taken branch: the pair must approach (b < 0), and since
+      // sqrt(disc) <= |b| its contact time is at least c / (2|b|), so it must be able to beat
+      // the best candidate; overlapping approaching pairs (c <= 0) always pass.
+      const double b = rx * gx + ry * gy + rz * gz;
+      const double cc = rx * rx + ry * ry + rz * rz - 1.0;
+      if ((b < 0.0) & (cc < -2.0 * b * (best_t - now))) {
+        const double t = now + quadratic_contact_time(Vec3(rx, ry, rz), Vec3(gx, gy, gz), 1.0);
+        if (t < best_t) {
+          best_t = t;
+          best_j = h.id;
+        }
+      }
+    }
+    best.t = best_t;
+    best.partner = best_j;
+  }
+
   /// Tests particle i against every particle of the neighbour cells dz, dy, dx in the given
-  /// index ranges (0..2 = offsets -1..1); skips across-LE layers when `skip_across`.
-  void scan(std::size_t i, const Vec3& xi, const Vec3& vi, const NeighbourPlan& p, int z0,
-            int z1, int y0, int y1, int x0, int x1, bool skip_across, Candidate& best) const {
+  /// index ranges (0..2 = offsets -1..1); skips across-LE layers when `skip_across`. In each
+  /// row the three x cells are one contiguous run of slots unless the row wraps there.
+  void scan(const Vec3& xi, const Vec3& vi, const NeighbourPlan& p, int z0, int z1, int y0,
+            int y1, int x0, int x1, bool skip_across, Candidate& best) const {
     for (int kz = z0; kz <= z1; ++kz) {
       const int a = p.across[kz] ? 1 : 0;
       if (a && skip_across) continue;
       for (int ky = y0; ky <= y1; ++ky) {
-        const std::size_t row = (static_cast<std::size_t>(p.cz[kz]) * nc_[1] + p.cy[ky]) * nc_[0];
-        for (int kx = x0; kx <= x1; ++kx) {
-          std::int32_t j = head_[row + p.cx[a][kx]];
-          if (j < 0) continue;
-          const Vec3 base(p.sx[a][kx] - xi[0], p.sy[ky] - xi[1], p.sz[kz] - xi[2]);
-          const double svx = p.svx[kz];
-          do {
-            const Body& bj = body_[j];
-            if (static_cast<std::size_t>(j) != i) {
-              const Vec3 dr = bj.x + bj.v * (now_ - bj.t) + base;
-              Vec3 dv = bj.v - vi;
-              dv[0] += svx;
-              // Inline quadratic_contact_time with a cheap pre-test: since sqrt(disc) <= |b|,
-              // the contact time is at least c / (2|b|); pairs that cannot beat the best
-              // candidate skip the square root and the division.
-              const double b = dr.dot(dv);
-              if (b < 0.0) {
-                const double cc = dr.squaredNorm() - 1.0;
-                if (cc <= 0.0) {
-                  if (now_ < best.t) {
-                    best.t = now_;
-                    best.partner = j;
-                  }
-                } else if (cc < -2.0 * b * (best.t - now_)) {
-                  const double t = now_ + quadratic_contact_time(dr, dv, 1.0);
-                  if (t < best.t) {
-                    best.t = t;
-                    best.partner = j;
-                  }
-                }
-              }
-            }
-            j = bj.next;
-          } while (j >= 0);
+        const std::size_t r = rows_.row(p.cy[ky], p.cz[kz]);
+        const double by = p.sy[ky] - xi[1], bz = p.sz[kz] - xi[2];
+        if (x0 == 0 && x1 == 2 && p.run[a]) {
+          scan_slots(rows_.begin(r, p.cx[a][0]), rows_.begin(r, p.cx[a][2] + 1),
+                     Vec3(p.sx[a][0] - xi[0], by, bz), vi, p.svx[kz], best);
+          continue;
         }
+        for (int kx = x0; kx <= x1; ++kx)
+          scan_slots(rows_.begin(r, p.cx[a][kx]), rows_.begin(r, p.cx[a][kx] + 1),
+                     Vec3(p.sx[a][kx] - xi[0], by, bz), vi, p.svx[kz], best);
       }
     }
   }
@@ -449,12 +394,11 @@ class EdmdEngine final : public core::Engine {
   /// Full re-prediction of particle i at time now_: earliest collision against all particles in
   /// the 27 neighbour cells (strip cells across the sliding face) and the next transit.
   void predict(std::size_t i) {
-    offset_now_ = offset(now_);
     const Vec3 xi = position(i, now_);
-    const Vec3 vi = body_[i].v;
+    const Vec3 vi = rows_.at(i).v;
     Candidate best;
     const NeighbourPlan plan = make_plan(i, xi);
-    scan(i, xi, vi, plan, 0, 2, 0, 2, 0, 2, false, best);
+    scan(xi, vi, plan, 0, 2, 0, 2, 0, 2, false, best);
     finish_prediction(i, xi, best);
   }
 
@@ -464,13 +408,12 @@ class EdmdEngine final : public core::Engine {
   /// of 9 cells (x, y transit) or the new strip column (strip transit) is scanned.
   void predict_face(std::size_t i, int d, int dir) {
     const PendingEvent& old = events_[i];
-    if (old.partner >= 0 && body_[old.partner].ncoll != old.partner_count) {
+    if (old.partner >= 0 && ncoll_[static_cast<std::size_t>(old.partner)] != old.partner_count) {
       predict(i);
       return;
     }
-    offset_now_ = offset(now_);
     const Vec3 xi = position(i, now_);
-    const Vec3 vi = body_[i].v;
+    const Vec3 vi = rows_.at(i).v;
     Candidate best;
     if (old.partner >= 0) {
       best.t = old.t_coll;
@@ -480,12 +423,12 @@ class EdmdEngine final : public core::Engine {
     const int f = dir + 1;
     if (d == 3) {  // strip transit: the across layer's column strip + dir
       const int kz = cell_[i][2] == nc_[2] - 1 ? 2 : 0;
-      scan(i, xi, vi, plan, kz, kz, 0, 2, f, f, false, best);
+      scan(xi, vi, plan, kz, kz, 0, 2, f, f, false, best);
     } else if (d == 0) {
       // Across-LE cells are indexed by the strip, which an x transit does not change.
-      scan(i, xi, vi, plan, 0, 2, 0, 2, f, f, true, best);
+      scan(xi, vi, plan, 0, 2, 0, 2, f, f, true, best);
     } else {
-      scan(i, xi, vi, plan, 0, 2, f, f, 0, 2, false, best);
+      scan(xi, vi, plan, 0, 2, f, f, 0, 2, false, best);
     }
     finish_prediction(i, xi, best);
   }
@@ -496,14 +439,14 @@ class EdmdEngine final : public core::Engine {
     if (best.partner >= 0) {
       ev.t_coll = best.t;
       ev.partner = best.partner;
-      ev.partner_count = body_[best.partner].ncoll;
+      ev.partner_count = ncoll_[static_cast<std::size_t>(best.partner)];
     }
     next_transit(i, xi, ev);
     queue_.update(i, std::min(ev.t_coll, ev.t_transit));
   }
 
   void next_transit(std::size_t i, const Vec3& xi, PendingEvent& ev) const {
-    const Vec3& v = body_[i].v;
+    const Vec3& v = rows_.at(i).v;
     double best = kNever;
     std::int8_t kind = -1;
     for (int d = 0; d < 3; ++d) {
@@ -526,7 +469,7 @@ class EdmdEngine final : public core::Engine {
       const bool top = cell_[i][2] == nc_[2] - 1;
       const double lx = box_.length[0];
       const double vu = v[0] + (top ? -1.0 : 1.0) * phys_.shear_rate * box_.length[2];
-      double u = xi[0] + (top ? -1.0 : 1.0) * offset(now_);
+      double u = xi[0] + (top ? -1.0 : 1.0) * offset_now_;
       const double centre = -0.5 * lx + (strip_[i] + 0.5) * cw_[0];
       double rel = u - centre;
       rel -= lx * std::nearbyint(rel * inv_len_[0]);
@@ -550,11 +493,11 @@ class EdmdEngine final : public core::Engine {
 
   // ---- events ---------------------------------------------------------------------------
   void collide(std::size_t i, std::size_t j) {
-    sync(i);
-    sync(j);
-    Vec3 dr = body_[j].x - body_[i].x;
-    Vec3 dv = body_[j].v - body_[i].v;
-    min_image(dr, dv, offset(now_));
+    HotSlot& hi = sync(i);
+    HotSlot& hj = sync(j);
+    Vec3 dr = hj.x - hi.x;
+    Vec3 dv = hj.v - hi.v;
+    min_image(dr, dv, offset_now_);
     const double r = dr.norm();
     const Vec3 k = dr / r;
     const Vec3 g = -dv;  // v_i - v_j (image frame)
@@ -575,24 +518,24 @@ class EdmdEngine final : public core::Engine {
     } else {
       imp = smooth_collision(k, g, e);
     }
-    const Vec3 vi_old = body_[i].v;
-    const Vec3 vj_old = body_[j].v;
-    body_[i].v += imp.dv_i;
-    body_[j].v += imp.dv_j;
-    ++body_[i].ncoll;
-    ++body_[j].ncoll;
+    const Vec3 vi_old = hi.v;
+    const Vec3 vj_old = hj.v;
+    hi.v += imp.dv_i;
+    hj.v += imp.dv_j;
+    ++ncoll_[i];
+    ++ncoll_[j];
     ++counters_.collisions;
     track_collapse(i);
     track_collapse(j);
     if (!observers_.empty()) {
       core::CollisionRecord rec;
       rec.t = now_;
-      rec.i = id_[i];
-      rec.j = id_[j];
+      rec.i = i;
+      rec.j = j;
       rec.r_ij = dr;
       rec.impulse = imp.dv_j;  // m = 1
-      double de = 0.5 * (vi_old.squaredNorm() + vj_old.squaredNorm() - body_[i].v.squaredNorm() -
-                         body_[j].v.squaredNorm());
+      double de = 0.5 * (vi_old.squaredNorm() + vj_old.squaredNorm() - hi.v.squaredNorm() -
+                         hj.v.squaredNorm());
       if constexpr (kRough) de += e_before - rotational_energy(i) - rotational_energy(j);
       rec.energy_loss = de;
       rec.normal_speed = imp.vn;
@@ -615,7 +558,7 @@ class EdmdEngine final : public core::Engine {
       ++counters_.rapid;
       if (++rapid_[i] > kCollapseCollisions) {
         std::ostringstream m;
-        m << "inelastic collapse detected: particle " << id_[i] << " had more than "
+        m << "inelastic collapse detected: particle " << i << " had more than "
           << kCollapseCollisions << " consecutive collisions less than " << kCollapseGap
           << " time units apart at t = " << now_
           << "; regularise with collision.tc (TC model) or use the DEM engine";
@@ -650,29 +593,34 @@ class EdmdEngine final : public core::Engine {
     }
     const int d = kind / 2;
     const int dir = (kind % 2) ? 1 : -1;
-    remove(i);
     Int3 c = cell_[i];
     c[d] += dir;
-    Body& b = body_[i];
+    if (d == 0 && c[0] >= 0 && c[0] < nc_[0]) {
+      rows_.step_x(cell_[i], i, dir);  // same row, neighbour cell: one swap
+      cell_[i] = c;
+      predict_face(i, d, dir);
+      return;
+    }
+    HotSlot h = rows_.remove(cell_[i], i);
     if (c[d] < 0 || c[d] >= nc_[d]) {
       // Periodic wrap across the box face.
       c[d] = (c[d] + nc_[d]) % nc_[d];
-      b.x[d] -= dir * box_.length[d];
+      h.x[d] -= dir * box_.length[d];
       image_[i][d] += dir;
       if (d == kGradient && phys_.shear_rate != 0.0) {
-        const double off = offset(now_);
-        b.x[0] -= dir * off;
-        b.v[0] -= dir * phys_.shear_rate * box_.length[2];
+        const double off = offset_now_;
+        h.x[0] -= dir * off;
+        h.v[0] -= dir * phys_.shear_rate * box_.length[2];
         le_shift_[i] += dir * off;
         const double lx = box_.length[0];
-        const double wraps = std::floor((b.x[0] + 0.5 * lx) * inv_len_[0]);
-        b.x[0] -= wraps * lx;
+        const double wraps = std::floor((h.x[0] + 0.5 * lx) * inv_len_[0]);
+        h.x[0] -= wraps * lx;
         image_[i][0] += static_cast<std::int32_t>(wraps);
-        c[0] = floor_cell(b.x[0], 0);
+        c[0] = floor_cell(h.x[0], 0);
       }
     }
     cell_[i] = c;
-    insert(i);
+    rows_.insert(c, h);
     if (d == kGradient) {
       strip_[i] = compute_strip(i);
       predict(i);
@@ -688,23 +636,21 @@ class EdmdEngine final : public core::Engine {
   Vec3 inv_len_ = Vec3::Ones();
   double time_ = 0.0;
   double now_ = 0.0;
-  double offset_now_ = 0.0;  ///< LE offset at now_, set by predict()
-  std::int64_t next_reorder_ = 0;  ///< event count of the next slot re-sort
-  std::vector<std::int32_t> id_;  ///< particle id of each slot
+  double offset_now_ = 0.0;  ///< LE offset at now_ (set_now)
   double last_event_time_ = -kNever;
   std::int64_t stalled_ = 0;
-  std::vector<Body> body_;
+  Int3 nc_ = Int3::Zero();
+  Vec3 cw_ = Vec3::Ones();
+  // Everything below is indexed by particle id, except the hot data in rows_ (by slot).
+  CellRows rows_;
+  std::vector<Int3> cell_;
+  std::vector<std::int32_t> strip_;
+  std::vector<std::uint32_t> ncoll_;  ///< collision counters (invalidate partners' predictions)
   std::vector<Vec3> spin_;
   std::vector<Int3> image_;
   std::vector<double> le_shift_;
   std::vector<double> t_last_coll_;
   std::vector<std::int32_t> rapid_;
-  Int3 nc_ = Int3::Zero();
-  Vec3 cw_ = Vec3::Ones();
-  std::vector<std::int32_t> head_;
-  std::vector<std::int32_t> prev_;
-  std::vector<Int3> cell_;
-  std::vector<std::int32_t> strip_;
   std::vector<PendingEvent> events_;
   TournamentQueue queue_;
   core::EngineCounters counters_;

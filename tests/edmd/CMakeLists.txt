@@ -3,6 +3,7 @@ granular_add_test(prediction_test SOURCES prediction_test.cpp
   LIBS Eigen3::Eigen Boost::headers GSL::gsl LABELS unit)
 granular_add_test(wall_collision_test SOURCES wall_collision_test.cpp
   LIBS Eigen3::Eigen LABELS unit)
+granular_add_test(cell_rows_test SOURCES cell_rows_test.cpp LIBS Eigen3::Eigen LABELS unit)
 
 # Engine tests (lead): unit + hard cases.
 granular_add_test(edmd_engine_test SOURCES engine_test.cpp LIBS granular_edmd LABELS unit)

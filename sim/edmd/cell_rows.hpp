@@ -1,0 +1,198 @@
+#pragma once
+/// @file cell_rows.hpp
+/// Cell-ordered storage of the event-driven engine's hot particle data.
+///
+/// The cell grid has nc[0] x nc[1] x nc[2] cells. A "row" is the line of nc[0] cells along x
+/// with the same (y, z) cell; row r = cz * nc[1] + cy owns `capacity()` consecutive slots, and
+/// inside a row the particles are kept grouped by x cell: cell cx occupies the slots
+/// [start(r, cx), start(r, cx + 1)). So the 3 x-adjacent cells that a collision prediction scans
+/// in one row are one contiguous run of slots (two runs where the row wraps), which is what
+/// makes the scan cache-friendly and lets it run without branching on linked-list pointers.
+///
+/// Costs: a move to the x-neighbour cell in the same row is one swap (O(1)); a move between
+/// rows (y or z transit, or an x wrap) shifts at most one particle per later cell of the two
+/// rows (O(nc[0])). A row that runs out of slots makes the whole store grow by half; all
+/// operations are deterministic, so a run and its restart hold identical layouts.
+///
+/// Each slot is one 64-byte record (array of structures): runs are short (about 2.5 particles
+/// per 3 cells at phi = 0.4), so one cache line per candidate beats seven column streams.
+///
+/// Particles are named by a stable id (0..n-1); `slot_of(id)` locates them.
+#include <algorithm>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+#include "sim/core/vec.hpp"
+
+namespace granular::edmd {
+
+/// Hot data of one particle: position at its local time, velocity, local time, id (64 bytes).
+struct alignas(64) HotSlot {
+  core::Vec3 x = core::Vec3::Zero();
+  core::Vec3 v = core::Vec3::Zero();
+  double t = 0.0;
+  std::int32_t id = -1;
+};
+
+class CellRows {
+ public:
+  /// Lays out particles: `cells[id]` is particle id's cell, `data[id]` its hot data (data[id].id
+  /// is set to id). Within a cell particles are ordered by id.
+  void build(const core::Int3& nc, const std::vector<core::Int3>& cells,
+             std::vector<HotSlot> data) {
+    nc_ = nc;
+    stride_ = static_cast<std::size_t>(nc_[0]) + 1;
+    const std::size_t rows = static_cast<std::size_t>(nc_[1]) * static_cast<std::size_t>(nc_[2]);
+    const std::size_t n = cells.size();
+    std::vector<std::size_t> key(n);
+    std::vector<std::int32_t> count(rows, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      key[i] = row(cells[i]) * stride_ + static_cast<std::size_t>(cells[i][0]);
+      ++count[row(cells[i])];
+    }
+    std::vector<std::int32_t> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
+    const std::int32_t most = count.empty() ? 0 : *std::max_element(count.begin(), count.end());
+    cap_ = static_cast<std::size_t>(most + std::max(8, most / 4));
+    slots_.assign(rows * cap_, HotSlot{});
+    start_.assign(rows * stride_, 0);
+    slot_.assign(n, -1);
+    // start_ holds, per row, the first slot of each x cell (relative to the row's base).
+    std::vector<std::int32_t> fill(rows, 0);
+    for (const std::int32_t id : order) {
+      const core::Int3& c = cells[static_cast<std::size_t>(id)];
+      const std::size_t r = row(c);
+      for (std::int32_t k = c[0] + 1; k <= nc_[0]; ++k) ++start_[r * stride_ + k];
+      HotSlot s = data[static_cast<std::size_t>(id)];
+      s.id = id;
+      place(r * cap_ + static_cast<std::size_t>(fill[r]++), s);
+    }
+  }
+
+  [[nodiscard]] std::size_t row(const core::Int3& c) const {
+    return static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(nc_[1]) +
+           static_cast<std::size_t>(c[1]);
+  }
+  [[nodiscard]] std::size_t row(std::int32_t cy, std::int32_t cz) const {
+    return static_cast<std::size_t>(cz) * static_cast<std::size_t>(nc_[1]) +
+           static_cast<std::size_t>(cy);
+  }
+  /// First slot (absolute index) of x cell cx of row r; cx = nc[0] gives the row's end.
+  [[nodiscard]] std::size_t begin(std::size_t r, std::int32_t cx) const {
+    return r * cap_ + static_cast<std::size_t>(start_[r * stride_ + static_cast<std::size_t>(cx)]);
+  }
+  [[nodiscard]] std::size_t count(std::size_t r) const {
+    return static_cast<std::size_t>(start_[r * stride_ + static_cast<std::size_t>(nc_[0])]);
+  }
+
+  [[nodiscard]] const HotSlot* data() const { return slots_.data(); }
+  [[nodiscard]] HotSlot& at(std::size_t id) { return slots_[static_cast<std::size_t>(slot_[id])]; }
+  [[nodiscard]] const HotSlot& at(std::size_t id) const {
+    return slots_[static_cast<std::size_t>(slot_[id])];
+  }
+  [[nodiscard]] std::int32_t slot_of(std::size_t id) const { return slot_[id]; }
+  [[nodiscard]] std::size_t capacity() const { return cap_; }
+  [[nodiscard]] std::size_t memory_bytes() const {
+    return slots_.capacity() * sizeof(HotSlot) + start_.capacity() * sizeof(std::int32_t) +
+           slot_.capacity() * sizeof(std::int32_t);
+  }
+
+  /// Moves particle `id` from cell c to its x neighbour c[0] + dir (dir = +-1) in the same row,
+  /// which must exist (no wrap): one swap at the boundary of the two cells.
+  void step_x(const core::Int3& c, std::size_t id, int dir) {
+    const std::size_t r = row(c);
+    const std::size_t base = r * cap_;
+    std::int32_t* st = &start_[r * stride_];
+    const auto p = static_cast<std::size_t>(slot_[id]);
+    if (dir > 0) {
+      const std::size_t last = base + static_cast<std::size_t>(st[c[0] + 1] - 1);
+      swap(p, last);
+      --st[c[0] + 1];
+    } else {
+      const std::size_t first = base + static_cast<std::size_t>(st[c[0]]);
+      swap(p, first);
+      ++st[c[0]];
+    }
+  }
+
+  /// Removes particle `id` (in cell c) and returns its data: the hole moves to the row's end,
+  /// each later non-empty cell handing its last particle to the hole in front of it.
+  HotSlot remove(const core::Int3& c, std::size_t id) {
+    const std::size_t r = row(c);
+    const std::size_t base = r * cap_;
+    std::int32_t* st = &start_[r * stride_];
+    const HotSlot out = at(id);
+    std::int32_t hole = slot_[id] - static_cast<std::int32_t>(base);
+    const std::int32_t last = st[c[0] + 1] - 1;
+    if (hole != last) move(base + static_cast<std::size_t>(last), base + static_cast<std::size_t>(hole));
+    hole = last;
+    for (std::int32_t k = c[0] + 1; k < nc_[0]; ++k) {
+      if (st[k] < st[k + 1]) {
+        const std::int32_t l = st[k + 1] - 1;
+        if (l != hole) move(base + static_cast<std::size_t>(l), base + static_cast<std::size_t>(hole));
+        hole = l;
+      }
+    }
+    for (std::int32_t k = c[0] + 1; k <= nc_[0]; ++k) --st[k];
+    slot_[id] = -1;
+    return out;
+  }
+
+  /// Inserts particle s.id into cell c: each later non-empty cell hands its first particle to
+  /// the free slot after its end, which opens a slot at the end of cell c.
+  void insert(const core::Int3& c, const HotSlot& s) {
+    const std::size_t r = row(c);
+    if (count(r) == cap_) grow();
+    const std::size_t base = r * cap_;
+    std::int32_t* st = &start_[r * stride_];
+    std::int32_t free = st[nc_[0]];
+    for (std::int32_t k = nc_[0] - 1; k > c[0]; --k) {
+      if (st[k] < free) {
+        move(base + static_cast<std::size_t>(st[k]), base + static_cast<std::size_t>(free));
+        free = st[k];
+      }
+    }
+    for (std::int32_t k = c[0] + 1; k <= nc_[0]; ++k) ++st[k];
+    place(base + static_cast<std::size_t>(free), s);
+  }
+
+ private:
+  void place(std::size_t k, const HotSlot& s) {
+    slots_[k] = s;
+    slot_[static_cast<std::size_t>(s.id)] = static_cast<std::int32_t>(k);
+  }
+  void move(std::size_t from, std::size_t to) { place(to, slots_[from]); }
+  void swap(std::size_t a, std::size_t b) {
+    if (a == b) return;
+    const HotSlot t = slots_[a];
+    move(b, a);
+    place(b, t);
+  }
+
+  /// Grows every row's capacity by half (order inside rows is kept).
+  void grow() {
+    const std::size_t rows = start_.size() / stride_;
+    const std::size_t cap = cap_ + cap_ / 2 + 8;
+    std::vector<HotSlot> next(rows * cap, HotSlot{});
+    for (std::size_t r = 0; r < rows; ++r)
+      for (std::size_t k = 0; k < count(r); ++k) {
+        next[r * cap + k] = slots_[r * cap_ + k];
+        slot_[static_cast<std::size_t>(next[r * cap + k].id)] =
+            static_cast<std::int32_t>(r * cap + k);
+      }
+    slots_ = std::move(next);
+    cap_ = cap;
+  }
+
+  core::Int3 nc_ = core::Int3::Zero();
+  std::size_t stride_ = 1;
+  std::size_t cap_ = 0;
+  std::vector<HotSlot> slots_;
+  std::vector<std::int32_t> start_;
+  std::vector<std::int32_t> slot_;
+};
+
+}  // namespace granular::edmd
