@@ -84,6 +84,9 @@ class CellRows {
   [[nodiscard]] std::size_t begin(std::size_t r, std::int32_t cx) const {
     return r * cap_ + static_cast<std::size_t>(start_[r * stride_ + static_cast<std::size_t>(cx)]);
   }
+  /// First slot of row r, and the row's per-cell starts (relative to it; nc[0] + 1 entries).
+  [[nodiscard]] std::size_t base(std::size_t r) const { return r * cap_; }
+  [[nodiscard]] const std::int32_t* starts(std::size_t r) const { return &start_[r * stride_]; }
   [[nodiscard]] std::size_t count(std::size_t r) const {
     return static_cast<std::size_t>(start_[r * stride_ + static_cast<std::size_t>(nc_[0])]);
   }

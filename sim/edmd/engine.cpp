@@ -248,9 +248,9 @@ class EdmdEngine final : public core::Engine {
   }
 
   // ---- prediction -----------------------------------------------------------------------
-  /// Best collision found so far by a scan.
+  /// Earliest collision found so far by a scan (absolute time).
   struct Candidate {
-    double t = kNever;  ///< absolute time
+    double t = kNever;
     std::int32_t partner = -1;
   };
 
@@ -331,19 +331,14 @@ class EdmdEngine final : public core::Engine {
     return p;
   }
 
-  /// Tests particle i against the particles in slots [from, to), all seen through the same
-  /// image shift (base = shift - x_i) and LE velocity jump svx. Particle i itself needs no test:
-  /// its relative velocity is exactly zero, so b = 0 and it is never "approaching".
-  void scan_slots(std::size_t from, std::size_t to, const Vec3& base, const Vec3& vi,
-                  double svx, Candidate& best) const {
-    const HotSlot* s = rows_.data();
-    // Plain scalars: no partial writes to a vector that is then re-read whole (a store-forwarding
-    // stall that cost a fifth of the scan).
-    const double bx = base[0], by = base[1], bz = base[2];
-    const double ux = vi[0] - svx, uy = vi[1], uz = vi[2];
-    const double now = now_;
-    double best_t = best.t;
-    std::int32_t best_j = best.partner;
+  /// Tests particle i (velocity u, LE jump already subtracted) against the particles in slots
+  /// [from, to), all seen through the same image shift (base = shift - x_i). Particle i itself
+  /// needs no test: its relative velocity is exactly zero, so b = 0 and it never "approaches".
+  /// Plain scalars on purpose: writing one component of a vector and re-reading it whole caused
+  /// a store-forwarding stall that cost a fifth of the scan.
+  static void scan_slots(const HotSlot* __restrict s, std::size_t from, std::size_t to,
+                         double bx, double by, double bz, double ux, double uy, double uz,
+                         double now, Candidate& best) {
     for (std::size_t k = from; k < to; ++k) {
       const HotSlot& h = s[k];
       const double dt = now - h.t;
@@ -356,39 +351,48 @@ class EdmdEngine final : public core::Engine {
       // the best candidate; overlapping approaching pairs (c <= 0) always pass.
       const double b = rx * gx + ry * gy + rz * gz;
       const double cc = rx * rx + ry * ry + rz * rz - 1.0;
-      if ((b < 0.0) & (cc < -2.0 * b * (best_t - now))) {
+      if ((b < 0.0) & (cc < -2.0 * b * (best.t - now))) {
         const double t = now + quadratic_contact_time(Vec3(rx, ry, rz), Vec3(gx, gy, gz), 1.0);
-        if (t < best_t) {
-          best_t = t;
-          best_j = h.id;
+        if (t < best.t) {
+          best.t = t;
+          best.partner = h.id;
         }
       }
     }
-    best.t = best_t;
-    best.partner = best_j;
   }
 
   /// Tests particle i against every particle of the neighbour cells dz, dy, dx in the given
   /// index ranges (0..2 = offsets -1..1); skips across-LE layers when `skip_across`. In each
   /// row the three x cells are one contiguous run of slots unless the row wraps there.
   void scan(const Vec3& xi, const Vec3& vi, const NeighbourPlan& p, int z0, int z1, int y0,
-            int y1, int x0, int x1, bool skip_across, Candidate& best) const {
+            int y1, int x0, int x1, bool skip_across, Candidate& cand) const {
+    const HotSlot* slots = rows_.data();
+    const double now = now_;
+    Candidate best = cand;
+    const bool whole = x0 == 0 && x1 == 2;
     for (int kz = z0; kz <= z1; ++kz) {
       const int a = p.across[kz] ? 1 : 0;
       if (a && skip_across) continue;
+      const double bz = p.sz[kz] - xi[2];
+      const double ux = vi[0] - p.svx[kz];
+      const std::int32_t* cx = p.cx[a];
+      const double* sx = p.sx[a];
       for (int ky = y0; ky <= y1; ++ky) {
         const std::size_t r = rows_.row(p.cy[ky], p.cz[kz]);
-        const double by = p.sy[ky] - xi[1], bz = p.sz[kz] - xi[2];
-        if (x0 == 0 && x1 == 2 && p.run[a]) {
-          scan_slots(rows_.begin(r, p.cx[a][0]), rows_.begin(r, p.cx[a][2] + 1),
-                     Vec3(p.sx[a][0] - xi[0], by, bz), vi, p.svx[kz], best);
+        const std::size_t base = rows_.base(r);
+        const std::int32_t* st = rows_.starts(r);
+        const double by = p.sy[ky] - xi[1];
+        if (whole && p.run[a]) {
+          scan_slots(slots, base + st[cx[0]], base + st[cx[2] + 1], sx[0] - xi[0], by, bz, ux,
+                     vi[1], vi[2], now, best);
           continue;
         }
         for (int kx = x0; kx <= x1; ++kx)
-          scan_slots(rows_.begin(r, p.cx[a][kx]), rows_.begin(r, p.cx[a][kx] + 1),
-                     Vec3(p.sx[a][kx] - xi[0], by, bz), vi, p.svx[kz], best);
+          scan_slots(slots, base + st[cx[kx]], base + st[cx[kx] + 1], sx[kx] - xi[0], by, bz, ux,
+                     vi[1], vi[2], now, best);
       }
     }
+    cand = best;
   }
 
   /// Full re-prediction of particle i at time now_: earliest collision against all particles in
@@ -408,7 +412,7 @@ class EdmdEngine final : public core::Engine {
   /// of 9 cells (x, y transit) or the new strip column (strip transit) is scanned.
   void predict_face(std::size_t i, int d, int dir) {
     const PendingEvent& old = events_[i];
-    if (old.partner >= 0 && ncoll_[static_cast<std::size_t>(old.partner)] != old.partner_count) {
+    if (!valid(old.partner, old.partner_count)) {
       predict(i);
       return;
     }
@@ -431,6 +435,11 @@ class EdmdEngine final : public core::Engine {
       scan(xi, vi, plan, 0, 2, f, f, 0, 2, false, best);
     }
     finish_prediction(i, xi, best);
+  }
+
+  /// True when partner j (or none, j < 0) has not collided since it was predicted.
+  [[nodiscard]] bool valid(std::int32_t j, std::uint32_t count) const {
+    return j < 0 || ncoll_[static_cast<std::size_t>(j)] == count;
   }
 
   void finish_prediction(std::size_t i, const Vec3& xi, const Candidate& best) {
