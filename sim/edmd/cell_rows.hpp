@@ -133,13 +133,15 @@ class CellRows {
     if (hole != last) move(base + static_cast<std::size_t>(last), base + static_cast<std::size_t>(hole));
     hole = last;
     for (std::int32_t k = c[0] + 1; k < nc_[0]; ++k) {
-      if (st[k] < st[k + 1]) {
-        const std::int32_t l = st[k + 1] - 1;
+      const std::int32_t end = st[k + 1];
+      if (st[k] < end) {
+        const std::int32_t l = end - 1;
         if (l != hole) move(base + static_cast<std::size_t>(l), base + static_cast<std::size_t>(hole));
         hole = l;
       }
+      --st[k];
     }
-    for (std::int32_t k = c[0] + 1; k <= nc_[0]; ++k) --st[k];
+    --st[nc_[0]];
     slot_[id] = -1;
     return out;
   }
@@ -152,13 +154,15 @@ class CellRows {
     const std::size_t base = r * cap_;
     std::int32_t* st = &start_[r * stride_];
     std::int32_t free = st[nc_[0]];
+    ++st[nc_[0]];
     for (std::int32_t k = nc_[0] - 1; k > c[0]; --k) {
-      if (st[k] < free) {
-        move(base + static_cast<std::size_t>(st[k]), base + static_cast<std::size_t>(free));
-        free = st[k];
+      const std::int32_t first = st[k];
+      if (first < free) {
+        move(base + static_cast<std::size_t>(first), base + static_cast<std::size_t>(free));
+        free = first;
       }
+      st[k] = first + 1;
     }
-    for (std::int32_t k = c[0] + 1; k <= nc_[0]; ++k) ++st[k];
     place(base + static_cast<std::size_t>(free), s);
   }
 
