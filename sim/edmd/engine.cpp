@@ -370,14 +370,19 @@ class EdmdEngine final : public core::Engine {
     const double now = now_;
     Candidate best = cand;
     const bool whole = x0 == 0 && x1 == 2;
-    for (int kz = z0; kz <= z1; ++kz) {
+    // Centre first (offset 0, then -1, +1): the earliest partner is most often in the particle's
+    // own row, and an early small best time lets the pre-test reject more of the rest.
+    static constexpr int kOrder[3] = {1, 0, 2};
+    for (const int kz : kOrder) {
+      if (kz < z0 || kz > z1) continue;
       const int a = p.across[kz] ? 1 : 0;
       if (a && skip_across) continue;
       const double bz = p.sz[kz] - xi[2];
       const double ux = vi[0] - p.svx[kz];
       const std::int32_t* cx = p.cx[a];
       const double* sx = p.sx[a];
-      for (int ky = y0; ky <= y1; ++ky) {
+      for (const int ky : kOrder) {
+        if (ky < y0 || ky > y1) continue;
         const std::size_t r = rows_.row(p.cy[ky], p.cz[kz]);
         const std::size_t base = rows_.base(r);
         const std::int32_t* st = rows_.starts(r);
