@@ -2,17 +2,19 @@
 /// @file cell_rows.hpp
 /// Cell-ordered storage of the event-driven engine's hot particle data.
 ///
-/// The cell grid has nc[0] x nc[1] x nc[2] cells. A "row" is the line of nc[0] cells along x
-/// with the same (y, z) cell; row r = cz * nc[1] + cy owns `capacity()` consecutive slots, and
-/// inside a row the particles are kept grouped by x cell: cell cx occupies the slots
-/// [start(r, cx), start(r, cx + 1)). So the 3 x-adjacent cells that a collision prediction scans
-/// in one row are one contiguous run of slots (two runs where the row wraps), which is what
-/// makes the scan cache-friendly and lets it run without branching on linked-list pointers.
+/// The cell grid has nc[0] x nc[1] x nc[2] cells. A "row" is a line of up to kMaxRowCells
+/// consecutive x cells with the same (y, z) cell (long lines are cut into equal chunks). Each row
+/// owns `capacity()` consecutive slots, and inside a row the particles are kept grouped by x
+/// cell: local cell l occupies the slots [begin(r, l), begin(r, l + 1)). So the 3 x-adjacent
+/// cells that a collision prediction scans in one row are one contiguous run of slots (two or
+/// three runs where the line wraps or a chunk ends), which is what makes the scan cache-friendly
+/// and lets it run without branching on linked-list pointers.
 ///
 /// Costs: a move to the x-neighbour cell in the same row is one swap (O(1)); a move between
-/// rows (y or z transit, or an x wrap) shifts at most one particle per later cell of the two
-/// rows (O(nc[0])). A row that runs out of slots makes the whole store grow by half; all
-/// operations are deterministic, so a run and its restart hold identical layouts.
+/// rows (y or z transit, an x wrap, or an x step into the next chunk) shifts at most one
+/// particle per later cell of the two rows (O(kMaxRowCells)). A row that runs out of slots makes
+/// the whole store grow by half; all operations are deterministic, so a run and its restart hold
+/// identical layouts.
 ///
 /// Each slot is one 64-byte record (array of structures): runs are short (about 2.5 particles
 /// per 3 cells at phi = 0.4), so one cache line per candidate beats seven column streams.
@@ -37,18 +39,31 @@ struct alignas(64) HotSlot {
 
 class CellRows {
  public:
+  /// Longest row, in cells: bounds the shifts of a row change (large boxes are chunked).
+  static constexpr std::int32_t kMaxRowCells = 32;
+
   /// Lays out particles: `cells[id]` is particle id's cell, `data[id]` its hot data (data[id].id
   /// is set to id). Within a cell particles are ordered by id.
   void build(const core::Int3& nc, const std::vector<core::Int3>& cells,
              std::vector<HotSlot> data) {
     nc_ = nc;
-    stride_ = static_cast<std::size_t>(nc_[0]) + 1;
-    const std::size_t rows = static_cast<std::size_t>(nc_[1]) * static_cast<std::size_t>(nc_[2]);
+    nchunk_ = (nc_[0] + kMaxRowCells - 1) / kMaxRowCells;
+    if (nchunk_ < 1) nchunk_ = 1;
+    w_ = (nc_[0] + nchunk_ - 1) / nchunk_;
+    chunk_of_.resize(static_cast<std::size_t>(std::max(nc_[0], 0)));
+    local_of_.resize(chunk_of_.size());
+    for (std::int32_t cx = 0; cx < nc_[0]; ++cx) {
+      chunk_of_[static_cast<std::size_t>(cx)] = cx / w_;
+      local_of_[static_cast<std::size_t>(cx)] = cx % w_;
+    }
+    stride_ = static_cast<std::size_t>(w_) + 1;
+    const std::size_t rows = static_cast<std::size_t>(nc_[1]) * static_cast<std::size_t>(nc_[2]) *
+                             static_cast<std::size_t>(nchunk_);
     const std::size_t n = cells.size();
     std::vector<std::size_t> key(n);
     std::vector<std::int32_t> count(rows, 0);
     for (std::size_t i = 0; i < n; ++i) {
-      key[i] = row(cells[i]) * stride_ + static_cast<std::size_t>(cells[i][0]);
+      key[i] = row(cells[i]) * stride_ + static_cast<std::size_t>(local(cells[i][0]));
       ++count[row(cells[i])];
     }
     std::vector<std::int32_t> order(n);
@@ -65,30 +80,40 @@ class CellRows {
     for (const std::int32_t id : order) {
       const core::Int3& c = cells[static_cast<std::size_t>(id)];
       const std::size_t r = row(c);
-      for (std::int32_t k = c[0] + 1; k <= nc_[0]; ++k) ++start_[r * stride_ + k];
+      for (std::int32_t k = local(c[0]) + 1; k <= w_; ++k)
+        ++start_[r * stride_ + static_cast<std::size_t>(k)];
       HotSlot s = data[static_cast<std::size_t>(id)];
       s.id = id;
       place(r * cap_ + static_cast<std::size_t>(fill[r]++), s);
     }
   }
 
-  [[nodiscard]] std::size_t row(const core::Int3& c) const {
-    return static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(nc_[1]) +
-           static_cast<std::size_t>(c[1]);
+  /// Row holding cell c, and the row holding x cell cx of the line (cy, cz).
+  [[nodiscard]] std::size_t row(const core::Int3& c) const { return row(c[0], c[1], c[2]); }
+  [[nodiscard]] std::size_t row(std::int32_t cx, std::int32_t cy, std::int32_t cz) const {
+    return (static_cast<std::size_t>(cz) * static_cast<std::size_t>(nc_[1]) +
+            static_cast<std::size_t>(cy)) * static_cast<std::size_t>(nchunk_) +
+           static_cast<std::size_t>(chunk_of_[static_cast<std::size_t>(cx)]);
   }
-  [[nodiscard]] std::size_t row(std::int32_t cy, std::int32_t cz) const {
-    return static_cast<std::size_t>(cz) * static_cast<std::size_t>(nc_[1]) +
-           static_cast<std::size_t>(cy);
+  /// Position of x cell cx inside its row (0 .. cells_per_row() - 1).
+  [[nodiscard]] std::int32_t local(std::int32_t cx) const {
+    return local_of_[static_cast<std::size_t>(cx)];
   }
-  /// First slot (absolute index) of x cell cx of row r; cx = nc[0] gives the row's end.
-  [[nodiscard]] std::size_t begin(std::size_t r, std::int32_t cx) const {
-    return r * cap_ + static_cast<std::size_t>(start_[r * stride_ + static_cast<std::size_t>(cx)]);
+  /// True when x cells a and b are in the same row of their line.
+  [[nodiscard]] bool same_row(std::int32_t a, std::int32_t b) const {
+    return chunk_of_[static_cast<std::size_t>(a)] == chunk_of_[static_cast<std::size_t>(b)];
   }
-  /// First slot of row r, and the row's per-cell starts (relative to it; nc[0] + 1 entries).
+  [[nodiscard]] std::int32_t cells_per_row() const { return w_; }
+  /// First slot (absolute index) of local cell l of row r; l = cells_per_row() gives the end.
+  [[nodiscard]] std::size_t begin(std::size_t r, std::int32_t l) const {
+    return r * cap_ + static_cast<std::size_t>(start_[r * stride_ + static_cast<std::size_t>(l)]);
+  }
+  /// First slot of row r, and the row's per-cell starts (relative to it, indexed by local
+  /// cell; cells_per_row() + 1 entries).
   [[nodiscard]] std::size_t base(std::size_t r) const { return r * cap_; }
   [[nodiscard]] const std::int32_t* starts(std::size_t r) const { return &start_[r * stride_]; }
   [[nodiscard]] std::size_t count(std::size_t r) const {
-    return static_cast<std::size_t>(start_[r * stride_ + static_cast<std::size_t>(nc_[0])]);
+    return static_cast<std::size_t>(start_[r * stride_ + static_cast<std::size_t>(w_)]);
   }
 
   [[nodiscard]] const HotSlot* data() const { return slots_.data(); }
@@ -103,21 +128,22 @@ class CellRows {
            slot_.capacity() * sizeof(std::int32_t);
   }
 
-  /// Moves particle `id` from cell c to its x neighbour c[0] + dir (dir = +-1) in the same row,
-  /// which must exist (no wrap): one swap at the boundary of the two cells.
+  /// Moves particle `id` from cell c to its x neighbour c[0] + dir (dir = +-1), which must
+  /// exist in the same row (no wrap, same_row()): one swap at the boundary of the two cells.
   void step_x(const core::Int3& c, std::size_t id, int dir) {
     const std::size_t r = row(c);
     const std::size_t base = r * cap_;
     std::int32_t* st = &start_[r * stride_];
+    const std::int32_t l = local(c[0]);
     const auto p = static_cast<std::size_t>(slot_[id]);
     if (dir > 0) {
-      const std::size_t last = base + static_cast<std::size_t>(st[c[0] + 1] - 1);
+      const std::size_t last = base + static_cast<std::size_t>(st[l + 1] - 1);
       swap(p, last);
-      --st[c[0] + 1];
+      --st[l + 1];
     } else {
-      const std::size_t first = base + static_cast<std::size_t>(st[c[0]]);
+      const std::size_t first = base + static_cast<std::size_t>(st[l]);
       swap(p, first);
-      ++st[c[0]];
+      ++st[l];
     }
   }
 
@@ -128,11 +154,12 @@ class CellRows {
     const std::size_t base = r * cap_;
     std::int32_t* st = &start_[r * stride_];
     const HotSlot out = at(id);
+    const std::int32_t l = local(c[0]);
     std::int32_t hole = slot_[id] - static_cast<std::int32_t>(base);
-    const std::int32_t last = st[c[0] + 1] - 1;
+    const std::int32_t last = st[l + 1] - 1;
     if (hole != last) move(base + static_cast<std::size_t>(last), base + static_cast<std::size_t>(hole));
     hole = last;
-    for (std::int32_t k = c[0] + 1; k < nc_[0]; ++k) {
+    for (std::int32_t k = l + 1; k < w_; ++k) {
       const std::int32_t end = st[k + 1];
       if (st[k] < end) {
         const std::int32_t l = end - 1;
@@ -141,7 +168,7 @@ class CellRows {
       }
       --st[k];
     }
-    --st[nc_[0]];
+    --st[w_];
     slot_[id] = -1;
     return out;
   }
@@ -153,9 +180,9 @@ class CellRows {
     if (count(r) == cap_) grow();
     const std::size_t base = r * cap_;
     std::int32_t* st = &start_[r * stride_];
-    std::int32_t free = st[nc_[0]];
-    ++st[nc_[0]];
-    for (std::int32_t k = nc_[0] - 1; k > c[0]; --k) {
+    std::int32_t free = st[w_];
+    ++st[w_];
+    for (std::int32_t k = w_ - 1; k > local(c[0]); --k) {
       const std::int32_t first = st[k];
       if (first < free) {
         move(base + static_cast<std::size_t>(first), base + static_cast<std::size_t>(free));
@@ -195,6 +222,10 @@ class CellRows {
   }
 
   core::Int3 nc_ = core::Int3::Zero();
+  std::int32_t nchunk_ = 1;                ///< rows per line of x cells
+  std::int32_t w_ = 1;                     ///< cells per row
+  std::vector<std::int32_t> chunk_of_;     ///< row of each x cell within its line
+  std::vector<std::int32_t> local_of_;     ///< position of each x cell within its row
   std::size_t stride_ = 1;
   std::size_t cap_ = 0;
   std::vector<HotSlot> slots_;

@@ -268,7 +268,7 @@ class EdmdEngine final : public core::Engine {
     double sz[3];
     bool across[3];
     double svx[3];           ///< LE velocity jump of the image layer
-    bool run[2];             ///< [across]: the 3 x cells are consecutive with one image shift
+    bool run[2];  ///< [across]: the 3 x cells are consecutive, in one row, with one image shift
   };
 
   NeighbourPlan make_plan(std::size_t i, const Vec3& xi) const {
@@ -327,7 +327,8 @@ class EdmdEngine final : public core::Engine {
     }
     for (int a = 0; a < 2; ++a)
       p.run[a] = p.cx[a][1] == p.cx[a][0] + 1 && p.cx[a][2] == p.cx[a][1] + 1 &&
-                 p.sx[a][1] == p.sx[a][0] && p.sx[a][2] == p.sx[a][0];
+                 p.sx[a][1] == p.sx[a][0] && p.sx[a][2] == p.sx[a][0] &&
+                 rows_.same_row(p.cx[a][0], p.cx[a][2]);
     return p;
   }
 
@@ -383,18 +384,24 @@ class EdmdEngine final : public core::Engine {
       const double* sx = p.sx[a];
       for (const int ky : kOrder) {
         if (ky < y0 || ky > y1) continue;
-        const std::size_t r = rows_.row(p.cy[ky], p.cz[kz]);
-        const std::size_t base = rows_.base(r);
-        const std::int32_t* st = rows_.starts(r);
         const double by = p.sy[ky] - xi[1];
         if (whole && p.run[a]) {
-          scan_slots(slots, base + st[cx[0]], base + st[cx[2] + 1], sx[0] - xi[0], by, bz, ux,
-                     vi[1], vi[2], now, best);
+          const std::size_t r = rows_.row(cx[0], p.cy[ky], p.cz[kz]);
+          const std::size_t base = rows_.base(r);
+          const std::int32_t* st = rows_.starts(r);
+          const std::int32_t l = rows_.local(cx[0]);
+          scan_slots(slots, base + st[l], base + st[l + 3], sx[0] - xi[0], by, bz, ux, vi[1],
+                     vi[2], now, best);
           continue;
         }
-        for (int kx = x0; kx <= x1; ++kx)
-          scan_slots(slots, base + st[cx[kx]], base + st[cx[kx] + 1], sx[kx] - xi[0], by, bz, ux,
-                     vi[1], vi[2], now, best);
+        for (int kx = x0; kx <= x1; ++kx) {
+          const std::size_t r = rows_.row(cx[kx], p.cy[ky], p.cz[kz]);
+          const std::size_t base = rows_.base(r);
+          const std::int32_t* st = rows_.starts(r);
+          const std::int32_t l = rows_.local(cx[kx]);
+          scan_slots(slots, base + st[l], base + st[l + 1], sx[kx] - xi[0], by, bz, ux, vi[1],
+                     vi[2], now, best);
+        }
       }
     }
     cand = best;
@@ -609,7 +616,7 @@ class EdmdEngine final : public core::Engine {
     const int dir = (kind % 2) ? 1 : -1;
     Int3 c = cell_[i];
     c[d] += dir;
-    if (d == 0 && c[0] >= 0 && c[0] < nc_[0]) {
+    if (d == 0 && c[0] >= 0 && c[0] < nc_[0] && rows_.same_row(c[0], cell_[i][0])) {
       rows_.step_x(cell_[i], i, dir);  // same row, neighbour cell: one swap
       cell_[i] = c;
       predict_face(i, d, dir);

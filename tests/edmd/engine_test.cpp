@@ -187,6 +187,33 @@ TEST(Engine, MatchesBruteForceTwinEventByEvent) {
   }
 }
 
+// A box long in x (47 cells) makes CellRows cut each line of x cells into two rows, so x steps
+// across the cut go through remove + insert and prediction runs are split there.
+TEST(Engine, LongBoxWithChunkedRowsMatchesBruteForceTwin) {
+  for (bool shear : {false, true}) {
+    core::Scene s = shear ? test::sheared_gas(200, 0.1, 4) : test::periodic_gas(200, 0.1, 0.8, 4);
+    s.particles.box_aspect = {10.0, 1.0, 1.0};
+    s.restitution = core::ConstantRestitution{0.8};
+    const core::ParticleState init = edmd::initial_state(s);
+    ASSERT_GT(init.box.length[0], 2.0 * 32.0 * 0.7);  // more than one 32-cell row per line
+    edmd::ReferenceEngine ref(init, init.box.shear_rate, 0.8);
+    auto engine = edmd::make_engine(s, init);
+    Recorder rec;
+    engine->add_observer(&rec);
+    const int kCompared = 400;
+    double t = 0.0;
+    while (static_cast<int>(rec.log.size()) < kCompared) engine->advance_to(t += 0.01);
+    for (int k = 0; k < kCompared; ++k) {
+      const auto r = ref.step();
+      const auto& c = rec.log[k];
+      ASSERT_EQ(std::min(c.i, c.j), r.i) << "collision " << k << " shear " << shear;
+      ASSERT_EQ(std::max(c.i, c.j), r.j) << "collision " << k;
+      ASSERT_NEAR(c.t, r.t, 1e-9 * std::max(1.0, r.t)) << "collision " << k;  // as above
+    }
+    EXPECT_GT(engine->counters().cell_crossings, 500);
+  }
+}
+
 TEST(Engine, RoughMatchesBruteForceTwin) {
   core::Scene s = test::periodic_gas(64, 0.25, 0.84, 9);
   s.tangential = core::RoughWalton{0.41, 0.0};
