@@ -21,6 +21,7 @@
 ///
 /// Particles are named by a stable id (0..n-1); `slot_of(id)` locates them.
 #include <algorithm>
+#include <cassert>
 #include <cstdint>
 #include <numeric>
 #include <vector>
@@ -92,7 +93,8 @@ class CellRows {
   [[nodiscard]] std::size_t row(const core::Int3& c) const { return row(c[0], c[1], c[2]); }
   [[nodiscard]] std::size_t row(std::int32_t cx, std::int32_t cy, std::int32_t cz) const {
     return (static_cast<std::size_t>(cz) * static_cast<std::size_t>(nc_[1]) +
-            static_cast<std::size_t>(cy)) * static_cast<std::size_t>(nchunk_) +
+            static_cast<std::size_t>(cy)) *
+               static_cast<std::size_t>(nchunk_) +
            static_cast<std::size_t>(chunk_of_[static_cast<std::size_t>(cx)]);
   }
   /// Position of x cell cx inside its row (0 .. cells_per_row() - 1).
@@ -135,6 +137,7 @@ class CellRows {
     const std::size_t base = r * cap_;
     std::int32_t* st = &start_[r * stride_];
     const std::int32_t l = local(c[0]);
+    assert(c[0] + dir >= 0 && c[0] + dir < nc_[0] && same_row(c[0], c[0] + dir));
     const auto p = static_cast<std::size_t>(slot_[id]);
     if (dir > 0) {
       const std::size_t last = base + static_cast<std::size_t>(st[l + 1] - 1);
@@ -157,14 +160,16 @@ class CellRows {
     const std::int32_t l = local(c[0]);
     std::int32_t hole = slot_[id] - static_cast<std::int32_t>(base);
     const std::int32_t last = st[l + 1] - 1;
-    if (hole != last) move(base + static_cast<std::size_t>(last), base + static_cast<std::size_t>(hole));
+    if (hole != last)
+      move(base + static_cast<std::size_t>(last), base + static_cast<std::size_t>(hole));
     hole = last;
     for (std::int32_t k = l + 1; k < w_; ++k) {
       const std::int32_t end = st[k + 1];
       if (st[k] < end) {
-        const std::int32_t l = end - 1;
-        if (l != hole) move(base + static_cast<std::size_t>(l), base + static_cast<std::size_t>(hole));
-        hole = l;
+        const std::int32_t tail = end - 1;
+        if (tail != hole)
+          move(base + static_cast<std::size_t>(tail), base + static_cast<std::size_t>(hole));
+        hole = tail;
       }
       --st[k];
     }
@@ -222,10 +227,10 @@ class CellRows {
   }
 
   core::Int3 nc_ = core::Int3::Zero();
-  std::int32_t nchunk_ = 1;                ///< rows per line of x cells
-  std::int32_t w_ = 1;                     ///< cells per row
-  std::vector<std::int32_t> chunk_of_;     ///< row of each x cell within its line
-  std::vector<std::int32_t> local_of_;     ///< position of each x cell within its row
+  std::int32_t nchunk_ = 1;             ///< rows per line of x cells
+  std::int32_t w_ = 1;                  ///< cells per row
+  std::vector<std::int32_t> chunk_of_;  ///< row of each x cell within its line
+  std::vector<std::int32_t> local_of_;  ///< position of each x cell within its row
   std::size_t stride_ = 1;
   std::size_t cap_ = 0;
   std::vector<HotSlot> slots_;

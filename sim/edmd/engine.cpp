@@ -260,15 +260,15 @@ class EdmdEngine final : public core::Engine {
   /// its cell index wraps; across the sliding face the x image of the whole cell is chosen from
   /// its centre (the strip frame is only defined modulo Lx).
   struct NeighbourPlan {
-    std::int32_t cx[2][3];   ///< [across][dx]: own grid, or the opposite layer's grid (strip)
+    std::int32_t cx[2][3];  ///< [across][dx]: own grid, or the opposite layer's grid (strip)
     double sx[2][3];
     std::int32_t cy[3];
     double sy[3];
     std::int32_t cz[3];
     double sz[3];
     bool across[3];
-    double svx[3];           ///< LE velocity jump of the image layer
-    bool run[2];  ///< [across]: the 3 x cells are consecutive, in one row, with one image shift
+    double svx[3];  ///< LE velocity jump of the image layer
+    bool run[2];    ///< [across]: the 3 x cells are consecutive, in one row, with one image shift
   };
 
   NeighbourPlan make_plan(std::size_t i, const Vec3& xi) const {
@@ -337,9 +337,9 @@ class EdmdEngine final : public core::Engine {
   /// needs no test: its relative velocity is exactly zero, so b = 0 and it never "approaches".
   /// Plain scalars on purpose: writing one component of a vector and re-reading it whole caused
   /// a store-forwarding stall that cost a fifth of the scan.
-  static void scan_slots(const HotSlot* __restrict s, std::size_t from, std::size_t to,
-                         double bx, double by, double bz, double ux, double uy, double uz,
-                         double now, Candidate& best) {
+  static void scan_slots(const HotSlot* __restrict s, std::size_t from, std::size_t to, double bx,
+                         double by, double bz, double ux, double uy, double uz, double now,
+                         Candidate& best) {
     for (std::size_t k = from; k < to; ++k) {
       const HotSlot& h = s[k];
       const double dt = now - h.t;
@@ -365,8 +365,8 @@ class EdmdEngine final : public core::Engine {
   /// Tests particle i against every particle of the neighbour cells dz, dy, dx in the given
   /// index ranges (0..2 = offsets -1..1); skips across-LE layers when `skip_across`. In each
   /// row the three x cells are one contiguous run of slots unless the row wraps there.
-  void scan(const Vec3& xi, const Vec3& vi, const NeighbourPlan& p, int z0, int z1, int y0,
-            int y1, int x0, int x1, bool skip_across, Candidate& cand) const {
+  void scan(const Vec3& xi, const Vec3& vi, const NeighbourPlan& p, int z0, int z1, int y0, int y1,
+            int x0, int x1, bool skip_across, Candidate& cand) const {
     const HotSlot* slots = rows_.data();
     const double now = now_;
     Candidate best = cand;
@@ -390,8 +390,8 @@ class EdmdEngine final : public core::Engine {
           const std::size_t base = rows_.base(r);
           const std::int32_t* st = rows_.starts(r);
           const std::int32_t l = rows_.local(cx[0]);
-          scan_slots(slots, base + st[l], base + st[l + 3], sx[0] - xi[0], by, bz, ux, vi[1],
-                     vi[2], now, best);
+          scan_slots(slots, base + st[l], base + st[l + 3], sx[0] - xi[0], by, bz, ux, vi[1], vi[2],
+                     now, best);
           continue;
         }
         for (int kx = x0; kx <= x1; ++kx) {
@@ -524,7 +524,8 @@ class EdmdEngine final : public core::Engine {
     const Vec3 g = -dv;  // v_i - v_j (image frame)
     double e = rest_(k.dot(g));
     bool regularised = false;
-    if (phys_.tc > 0.0 && (now_ - t_last_coll_[i] < phys_.tc || now_ - t_last_coll_[j] < phys_.tc)) {
+    if (phys_.tc > 0.0 &&
+        (now_ - t_last_coll_[i] < phys_.tc || now_ - t_last_coll_[j] < phys_.tc)) {
       e = 1.0;
       regularised = true;
       ++counters_.regularised;
@@ -769,8 +770,8 @@ core::ParticleState initial_state(const core::Scene& scene) {
   s.image.assign(n, Int3::Zero());
   s.le_shift_x.assign(n, 0.0);
   if (scene.initial.placement == core::Placement::kFccMelt) {
-    s.x = core::fcc_positions(n, core::fcc_layout(scene.particles.count, scene.particles.box_aspect),
-                              L, rng);
+    s.x = core::fcc_positions(
+        n, core::fcc_layout(scene.particles.count, scene.particles.box_aspect), L, rng);
     if (scene.initial.melt_collisions_per_particle > 0.0) {
       // Melt stage: elastic smooth spheres, no shear, Maxwellian at theta = 1 (reduced).
       core::ParticleState melt = s;
@@ -797,7 +798,8 @@ core::ParticleState initial_state(const core::Scene& scene) {
     for (std::size_t i = 0; i < n; ++i)
       s.v[i] = Vec3(s.box.shear_rate * s.x[i][2] + amp * noise(rng), 0.0, 0.0);
   } else {
-    maxwell_velocities(s.v, scene.initial.temperature * u.time * u.time / (u.length * u.length), rng);
+    maxwell_velocities(s.v, scene.initial.temperature * u.time * u.time / (u.length * u.length),
+                       rng);
   }
   if (!std::holds_alternative<core::Smooth>(scene.tangential)) s.omega.assign(n, Vec3::Zero());
   s.species.assign(n, 0);
