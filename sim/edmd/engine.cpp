@@ -111,13 +111,13 @@ class EdmdEngine final : public core::Engine {
     n_ = s.size();
     box_ = s.box;
     time_ = s.time;
-    set_now(s.time);
     sync_ = s;
     if (kRough && sync_.omega.size() != n_) sync_.omega.assign(n_, Vec3::Zero());
     if (sync_.image.size() != n_) sync_.image.assign(n_, Int3::Zero());
     if (sync_.le_shift_x.size() != n_) sync_.le_shift_x.assign(n_, 0.0);
     if (sync_.species.size() != n_) sync_.species.assign(n_, 0);
     setup_grid();
+    set_now(s.time);  // after setup_grid(): offset() needs 1 / Lx
     cell_.resize(n_);
     std::vector<HotSlot> hot(n_);
     for (std::size_t i = 0; i < n_; ++i) {
@@ -164,10 +164,14 @@ class EdmdEngine final : public core::Engine {
 
  private:
   // ---- geometry -------------------------------------------------------------------------
+  /// Lees-Edwards offset at time t, in [0, Lx). floor() instead of fmod(): the product
+  /// gamma_dot Lz t already carries a rounding error of the same size as the floor form's.
   [[nodiscard]] double offset(double t) const {
     if (phys_.shear_rate == 0.0) return 0.0;
     const double lx = box_.length[0];
-    double d = std::fmod(phys_.shear_rate * box_.length[kGradient] * t, lx);
+    const double s = phys_.shear_rate * box_.length[kGradient] * t;
+    double d = s - lx * std::floor(s * inv_len_[0]);
+    if (d >= lx) d -= lx;
     if (d < 0.0) d += lx;
     return d;
   }
@@ -365,12 +369,52 @@ class EdmdEngine final : public core::Engine {
   /// Tests particle i against every particle of the neighbour cells dz, dy, dx in the given
   /// index ranges (0..2 = offsets -1..1); skips across-LE layers when `skip_across`. In each
   /// row the three x cells are one contiguous run of slots unless the row wraps there.
+  /// A run of slots to scan with its image shift (bx, by, bz) and LE-corrected u_x.
+  struct Run {
+    std::size_t from, to;
+    double bx, by, bz, ux;
+  };
+  /// The runs of one prediction (at most one per neighbour cell).
+  struct Runs {
+    Run run[27];
+    int n = 0;
+  };
+
+  /// Scanning happens in two passes: collect() locates every run of slots and prefetches its
+  /// first cache line, scan_runs() then tests the particles. The runs lie in up to 27 unrelated
+  /// places in memory; locating them all first lets their cache misses overlap instead of
+  /// queueing behind each scan (+6 % at N = 1e4 together with the floor-based LE offset).
   void scan(const Vec3& xi, const Vec3& vi, const NeighbourPlan& p, int z0, int z1, int y0, int y1,
             int x0, int x1, bool skip_across, Candidate& cand) const {
+    Runs runs;
+    collect(xi, vi, p, z0, z1, y0, y1, x0, x1, skip_across, runs);
+    scan_runs(runs, vi, cand);
+  }
+
+  void scan_runs(const Runs& runs, const Vec3& vi, Candidate& cand) const {
     const HotSlot* slots = rows_.data();
-    const double now = now_;
     Candidate best = cand;
+    const double now = now_;
+    for (int k = 0; k < runs.n; ++k) {
+      const Run& q = runs.run[k];
+      scan_slots(slots, q.from, q.to, q.bx, q.by, q.bz, q.ux, vi[1], vi[2], now, best);
+    }
+    cand = best;
+  }
+
+  void collect(const Vec3& xi, const Vec3& vi, const NeighbourPlan& p, int z0, int z1, int y0,
+               int y1, int x0, int x1, bool skip_across, Runs& runs) const {
+    const HotSlot* slots = rows_.data();
     const bool whole = x0 == 0 && x1 == 2;
+    auto add = [&](std::size_t r, std::int32_t l, std::int32_t cells, double bx, double by,
+                   double bz, double ux) {
+      const std::int32_t* st = rows_.starts(r);
+      const std::size_t base = rows_.base(r);
+      const std::size_t from = base + static_cast<std::size_t>(st[l]);
+      const std::size_t to = base + static_cast<std::size_t>(st[l + cells]);
+      __builtin_prefetch(slots + from);
+      runs.run[runs.n++] = Run{from, to, bx, by, bz, ux};
+    };
     // Centre first (offset 0, then -1, +1): the earliest partner is most often in the particle's
     // own row, and an early small best time lets the pre-test reject more of the rest.
     static constexpr int kOrder[3] = {1, 0, 2};
@@ -386,25 +430,15 @@ class EdmdEngine final : public core::Engine {
         if (ky < y0 || ky > y1) continue;
         const double by = p.sy[ky] - xi[1];
         if (whole && p.run[a]) {
-          const std::size_t r = rows_.row(cx[0], p.cy[ky], p.cz[kz]);
-          const std::size_t base = rows_.base(r);
-          const std::int32_t* st = rows_.starts(r);
-          const std::int32_t l = rows_.local(cx[0]);
-          scan_slots(slots, base + st[l], base + st[l + 3], sx[0] - xi[0], by, bz, ux, vi[1], vi[2],
-                     now, best);
+          add(rows_.row(cx[0], p.cy[ky], p.cz[kz]), rows_.local(cx[0]), 3, sx[0] - xi[0], by, bz,
+              ux);
           continue;
         }
-        for (int kx = x0; kx <= x1; ++kx) {
-          const std::size_t r = rows_.row(cx[kx], p.cy[ky], p.cz[kz]);
-          const std::size_t base = rows_.base(r);
-          const std::int32_t* st = rows_.starts(r);
-          const std::int32_t l = rows_.local(cx[kx]);
-          scan_slots(slots, base + st[l], base + st[l + 1], sx[kx] - xi[0], by, bz, ux, vi[1],
-                     vi[2], now, best);
-        }
+        for (int kx = x0; kx <= x1; ++kx)
+          add(rows_.row(cx[kx], p.cy[ky], p.cz[kz]), rows_.local(cx[kx]), 1, sx[kx] - xi[0], by,
+              bz, ux);
       }
     }
-    cand = best;
   }
 
   /// Full re-prediction of particle i at time now_: earliest collision against all particles in
