@@ -455,7 +455,7 @@ class EdmdEngine final : public core::Engine {
   /// Re-prediction after a transit that only made new cells adjacent (velocity unchanged): the
   /// pending collision, if still valid, remains the earliest against the old neighbours (pairs
   /// predicted later by those neighbours are held in their own entries), so only the new face
-  /// of 9 cells (x, y transit) or the new strip column (strip transit) is scanned.
+  /// of 9 cells (x, y, z transit) or the new strip column (strip transit) is scanned.
   void predict_face(std::size_t i, int d, int dir) {
     const PendingEvent& old = events_[i];
     if (!valid(old.partner, old.partner_count)) {
@@ -477,8 +477,13 @@ class EdmdEngine final : public core::Engine {
     } else if (d == 0) {
       // Across-LE cells are indexed by the strip, which an x transit does not change.
       scan(xi, vi, plan, 0, 2, 0, 2, f, f, true, best);
-    } else {
+    } else if (d == 1) {
       scan(xi, vi, plan, 0, 2, f, f, 0, 2, false, best);
+    } else {
+      // z transit: the far layer is new. Also across the sliding face: after a wrap from the top
+      // to the bottom layer, the new own-layer cells are the old strip cells and the new strip
+      // cells are the old own-layer cells (same x cell indices), so only the far layer is new.
+      scan(xi, vi, plan, f, f, 0, 2, 0, 2, false, best);
     }
     finish_prediction(i, xi, best);
   }
@@ -677,12 +682,8 @@ class EdmdEngine final : public core::Engine {
     }
     cell_[i] = c;
     rows_.insert(c, h);
-    if (d == kGradient) {
-      strip_[i] = compute_strip(i);
-      predict(i);
-    } else {
-      predict_face(i, d, dir);
-    }
+    if (d == kGradient) strip_[i] = compute_strip(i);
+    predict_face(i, d, dir);
   }
 
   Physics phys_;

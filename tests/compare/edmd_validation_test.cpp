@@ -14,6 +14,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
+#include <cstdio>
 
 #include "sim/core/constants.hpp"
 #include "sim/edmd/engine.hpp"
@@ -84,9 +86,14 @@ TEST(HomogeneousCooling, FollowsHaffsLawWithEnskogCoolingRate) {
   const double phi = 0.1, e = 0.9;
   const std::int64_t n = 2000;
   const double a2 = 16.0 * (1 - e) * (1 - 2 * e * e) / (81 - 17 * e + 30 * e * e * (1 - e));
-  double worst = 0.0;
-  // Two seeds: the instantaneous temperature of N = 2000 particles fluctuates by ~1.5 %.
-  for (std::uint64_t seed : {21u, 22u}) {
+  // The instantaneous temperature of N = 2000 particles fluctuates by ~1.5 % (one seed), so the
+  // test averages theta / theta_Haff over 8 independent seeds: ~0.5 % standard error, and the
+  // issue's 3 % tolerance is then a > 5 sigma test of the cooling law itself.
+  const std::vector<double> fracs = {0.25, 0.5, 1.0, 1.5};
+  std::vector<double> mean(fracs.size(), 0.0);
+  double worst_seed = 0.0;
+  const std::vector<std::uint64_t> seeds = {21, 22, 23, 24, 25, 26, 27, 28};
+  for (const std::uint64_t seed : seeds) {
     core::Scene scene = test::periodic_gas(n, phi, e, seed);
     scene.initial.melt_collisions_per_particle = 20.0;
     auto engine = edmd::make_engine(scene);
@@ -94,17 +101,25 @@ TEST(HomogeneousCooling, FollowsHaffsLawWithEnskogCoolingRate) {
     const double zeta0 = (4.0 / 3.0) * std::sqrt(kPi) * (1 - e * e) * (6.0 * phi / kPi) *
                          g0_cs(phi) * std::sqrt(theta0) * (1.0 + 3.0 * a2 / 16.0);
     const double t0 = 2.0 / zeta0;
-    for (double frac : {0.25, 0.5, 1.0, 1.5}) {
-      engine->advance_to(frac * t0);
-      const double haff = theta0 / std::pow(1.0 + frac, 2);
+    for (std::size_t k = 0; k < fracs.size(); ++k) {
+      engine->advance_to(fracs[k] * t0);
+      const double haff = theta0 / std::pow(1.0 + fracs[k], 2);
       const double ratio = temperature(engine->state()) / haff;
-      worst = std::max(worst, std::abs(ratio - 1.0));
-      // Issue tolerance 3 %: the initial Maxwellian relaxes to the HCS (a2 = -0.015) within a
-      // few collisions, which shifts theta by well under 1 %; fluctuations ~1.5 % per seed.
-      EXPECT_NEAR(ratio, 1.0, 0.03) << "seed " << seed << " t/t0 = " << frac;
+      mean[k] += ratio / static_cast<double>(seeds.size());
+      worst_seed = std::max(worst_seed, std::abs(ratio - 1.0));
     }
   }
+  double worst = 0.0;
+  for (std::size_t k = 0; k < fracs.size(); ++k) {
+    // Issue tolerance 3 %: the initial Maxwellian relaxes to the HCS (a2 = -0.015) within a few
+    // collisions, which shifts theta by well under 1 %.
+    EXPECT_NEAR(mean[k], 1.0, 0.03) << "t/t0 = " << fracs[k];
+    worst = std::max(worst, std::abs(mean[k] - 1.0));
+    std::printf("Haff: t/t0 = %.2f  <theta/theta_Haff> over %zu seeds = %.4f\n", fracs[k],
+                seeds.size(), mean[k]);
+  }
   RecordProperty("haff_worst_relative_deviation", std::to_string(worst));
+  RecordProperty("haff_worst_single_seed_deviation", std::to_string(worst_seed));
 }
 
 }  // namespace

@@ -214,6 +214,33 @@ TEST(Engine, LongBoxWithChunkedRowsMatchesBruteForceTwin) {
   }
 }
 
+// 10 cells per axis: transits in every direction far from the sliding face, which the
+// 4-cell boxes above barely exercise (face-only rescans after x, y and z transits).
+TEST(Engine, TenCellBoxMatchesBruteForceTwin) {
+  for (bool shear : {false, true}) {
+    core::Scene s = shear ? test::sheared_gas(400, 0.2, 5) : test::periodic_gas(400, 0.2, 0.9, 5);
+    s.restitution = core::ConstantRestitution{0.9};
+    const core::ParticleState init = edmd::initial_state(s);
+    ASSERT_GE(init.box.length[2], 10.0);
+    edmd::ReferenceEngine ref(init, init.box.shear_rate, 0.9);
+    auto engine = edmd::make_engine(s, init);
+    Recorder rec;
+    engine->add_observer(&rec);
+    const int kCompared = 1000;
+    double t = 0.0;
+    while (static_cast<int>(rec.log.size()) < kCompared) engine->advance_to(t += 0.01);
+    for (int k = 0; k < kCompared; ++k) {
+      const auto r = ref.step();
+      const auto& c = rec.log[k];
+      ASSERT_EQ(std::min(c.i, c.j), r.i) << "collision " << k << " shear " << shear;
+      ASSERT_EQ(std::max(c.i, c.j), r.j) << "collision " << k;
+      // 1000 collisions are 5 per particle here, so chaos amplifies rounding less than above.
+      ASSERT_NEAR(c.t, r.t, 1e-9 * std::max(1.0, r.t)) << "collision " << k;
+    }
+    EXPECT_GT(engine->counters().cell_crossings, 1000);
+  }
+}
+
 TEST(Engine, RoughMatchesBruteForceTwin) {
   core::Scene s = test::periodic_gas(64, 0.25, 0.84, 9);
   s.tangential = core::RoughWalton{0.41, 0.0};
