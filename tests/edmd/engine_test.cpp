@@ -160,30 +160,36 @@ TEST(Engine, NoOverlapUnderShearWithImpactVelocityRestitution) {
   EXPECT_GT(engine->counters().collisions, 10000);
 }
 
+/// Runs the engine and the O(N^2) synchronised twin (smooth spheres, constant e) from the same
+/// state and compares the first `compared` collisions: same pairs, same times. Delayed-state vs
+/// synchronised streaming differ by rounding, amplified by the chaos of hard-sphere dynamics
+/// (about one e-fold per collision per particle): 1e-9 relative over at most ~12 collisions per
+/// particle is comfortably above that growth. Returns the engine's cell crossings.
+std::int64_t expect_matches_twin(const core::Scene& s, double e, int compared) {
+  const core::ParticleState init = edmd::initial_state(s);
+  edmd::ReferenceEngine ref(init, init.box.shear_rate, e);
+  auto engine = edmd::make_engine(s, init);
+  Recorder rec;
+  engine->add_observer(&rec);
+  double t = 0.0;
+  while (static_cast<int>(rec.log.size()) < compared) engine->advance_to(t += 0.01);
+  for (int k = 0; k < compared; ++k) {
+    const auto r = ref.step();
+    const auto& c = rec.log[k];
+    EXPECT_EQ(std::min(c.i, c.j), r.i) << "collision " << k;
+    EXPECT_EQ(std::max(c.i, c.j), r.j) << "collision " << k;
+    EXPECT_NEAR(c.t, r.t, 1e-9 * std::max(1.0, r.t)) << "collision " << k;
+    if (::testing::Test::HasFailure()) break;  // later collisions diverge anyway
+  }
+  return engine->counters().cell_crossings;
+}
+
 TEST(Engine, MatchesBruteForceTwinEventByEvent) {
   for (bool shear : {false, true}) {
+    SCOPED_TRACE(shear ? "Lees-Edwards" : "periodic");
     core::Scene s = shear ? test::sheared_gas(64, 0.25, 3) : test::periodic_gas(64, 0.25, 0.8, 3);
     s.restitution = core::ConstantRestitution{0.8};
-    const core::ParticleState init = edmd::initial_state(s);
-    const double gd = init.box.shear_rate;
-    edmd::ReferenceEngine ref(init, gd, 0.8);
-    auto engine = edmd::make_engine(s, init);
-    Recorder rec;
-    engine->add_observer(&rec);
-    const int kCompared = 400;
-    double t = 0.0;
-    while (static_cast<int>(rec.log.size()) < kCompared) engine->advance_to(t += 0.01);
-    for (int k = 0; k < kCompared; ++k) {
-      const auto r = ref.step();
-      const auto& c = rec.log[k];
-      const auto ci = std::min(c.i, c.j), cj = std::max(c.i, c.j);
-      ASSERT_EQ(ci, r.i) << "collision " << k << " shear " << shear;
-      ASSERT_EQ(cj, r.j) << "collision " << k;
-      // Delayed-state vs synchronised streaming differ by rounding, amplified by the chaos of
-      // hard-sphere dynamics (about one e-fold per collision per particle): 1e-9 relative over
-      // the first 400 collisions (~12 per particle) is comfortably above that growth.
-      ASSERT_NEAR(c.t, r.t, 1e-9 * std::max(1.0, r.t)) << "collision " << k;
-    }
+    expect_matches_twin(s, 0.8, 400);
   }
 }
 
@@ -191,26 +197,12 @@ TEST(Engine, MatchesBruteForceTwinEventByEvent) {
 // across the cut go through remove + insert and prediction runs are split there.
 TEST(Engine, LongBoxWithChunkedRowsMatchesBruteForceTwin) {
   for (bool shear : {false, true}) {
+    SCOPED_TRACE(shear ? "Lees-Edwards" : "periodic");
     core::Scene s = shear ? test::sheared_gas(200, 0.1, 4) : test::periodic_gas(200, 0.1, 0.8, 4);
     s.particles.box_aspect = {10.0, 1.0, 1.0};
     s.restitution = core::ConstantRestitution{0.8};
-    const core::ParticleState init = edmd::initial_state(s);
-    ASSERT_GT(init.box.length[0], 2.0 * 32.0 * 0.7);  // more than one 32-cell row per line
-    edmd::ReferenceEngine ref(init, init.box.shear_rate, 0.8);
-    auto engine = edmd::make_engine(s, init);
-    Recorder rec;
-    engine->add_observer(&rec);
-    const int kCompared = 400;
-    double t = 0.0;
-    while (static_cast<int>(rec.log.size()) < kCompared) engine->advance_to(t += 0.01);
-    for (int k = 0; k < kCompared; ++k) {
-      const auto r = ref.step();
-      const auto& c = rec.log[k];
-      ASSERT_EQ(std::min(c.i, c.j), r.i) << "collision " << k << " shear " << shear;
-      ASSERT_EQ(std::max(c.i, c.j), r.j) << "collision " << k;
-      ASSERT_NEAR(c.t, r.t, 1e-9 * std::max(1.0, r.t)) << "collision " << k;  // as above
-    }
-    EXPECT_GT(engine->counters().cell_crossings, 500);
+    ASSERT_GT(edmd::initial_state(s).box.length[0], 33.0);  // more than one 32-cell row per line
+    EXPECT_GT(expect_matches_twin(s, 0.8, 400), 500);
   }
 }
 
@@ -218,26 +210,12 @@ TEST(Engine, LongBoxWithChunkedRowsMatchesBruteForceTwin) {
 // 4-cell boxes above barely exercise (face-only rescans after x, y and z transits).
 TEST(Engine, TenCellBoxMatchesBruteForceTwin) {
   for (bool shear : {false, true}) {
+    SCOPED_TRACE(shear ? "Lees-Edwards" : "periodic");
     core::Scene s = shear ? test::sheared_gas(400, 0.2, 5) : test::periodic_gas(400, 0.2, 0.9, 5);
     s.restitution = core::ConstantRestitution{0.9};
-    const core::ParticleState init = edmd::initial_state(s);
-    ASSERT_GE(init.box.length[2], 10.0);
-    edmd::ReferenceEngine ref(init, init.box.shear_rate, 0.9);
-    auto engine = edmd::make_engine(s, init);
-    Recorder rec;
-    engine->add_observer(&rec);
-    const int kCompared = 1000;
-    double t = 0.0;
-    while (static_cast<int>(rec.log.size()) < kCompared) engine->advance_to(t += 0.01);
-    for (int k = 0; k < kCompared; ++k) {
-      const auto r = ref.step();
-      const auto& c = rec.log[k];
-      ASSERT_EQ(std::min(c.i, c.j), r.i) << "collision " << k << " shear " << shear;
-      ASSERT_EQ(std::max(c.i, c.j), r.j) << "collision " << k;
-      // 1000 collisions are 5 per particle here, so chaos amplifies rounding less than above.
-      ASSERT_NEAR(c.t, r.t, 1e-9 * std::max(1.0, r.t)) << "collision " << k;
-    }
-    EXPECT_GT(engine->counters().cell_crossings, 1000);
+    ASSERT_GE(edmd::initial_state(s).box.length[2], 10.0);
+    // 1000 collisions are 5 per particle here, inside the 1e-9 argument above.
+    EXPECT_GT(expect_matches_twin(s, 0.9, 1000), 1000);
   }
 }
 
