@@ -529,9 +529,8 @@ class EdmdEngine final : public core::Engine {
     } else if (d == 1) {
       scan(xi, vi, plan, 0, 2, f, f, 0, 2, false, best);
     } else {
-      // z transit: the far layer is new. Also across the sliding face: after a wrap from the top
-      // to the bottom layer, the new own-layer cells are the old strip cells and the new strip
-      // cells are the old own-layer cells (same x cell indices), so only the far layer is new.
+      // z transit (not across the sliding face, see transit()): the far layer is new; entering
+      // or leaving a boundary layer only adds or drops the strip cells, computed afresh.
       scan(xi, vi, plan, f, f, 0, 2, 0, 2, false, best);
     }
     finish_prediction(i, xi, best);
@@ -712,12 +711,14 @@ class EdmdEngine final : public core::Engine {
       return;
     }
     HotSlot h = rows_.remove(cell_[i], i);
+    bool sheared_wrap = false;
     if (c[d] < 0 || c[d] >= nc_[d]) {
       // Periodic wrap across the box face.
       c[d] = (c[d] + nc_[d]) % nc_[d];
       h.x[d] -= dir * box_.length[d];
       image_[i][d] += dir;
       if (d == kGradient && phys_.shear_rate != 0.0) {
+        sheared_wrap = true;
         const double off = offset_now_;
         h.x[0] -= dir * off;
         h.v[0] -= dir * phys_.shear_rate * box_.length[2];
@@ -732,7 +733,13 @@ class EdmdEngine final : public core::Engine {
     cell_[i] = c;
     rows_.insert(c, h);
     if (d == kGradient) strip_[i] = compute_strip(i);
-    predict_face(i, d, dir);
+    if (sheared_wrap) {
+      // The face-only argument needs the new own-layer cells to be exactly the old strip cells;
+      // both come from floor() of positions rounded differently, so do not rely on it here.
+      predict(i);
+    } else {
+      predict_face(i, d, dir);
+    }
   }
 
   Physics phys_;
