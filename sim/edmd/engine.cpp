@@ -82,14 +82,13 @@ class EdmdEngine final : public core::Engine {
       ++counters_.events;
       guard_progress(ev);
       if (ev.t_coll <= ev.t_transit) {
-        const auto j = static_cast<std::size_t>(ev.partner);
         set_now(ev.t_coll);
-        if (ncoll_[j] != ev.partner_count) {
+        if (!valid(ev.partner, ev.partner_count)) {
           ++counters_.invalid_events;
           predict(i);
           continue;
         }
-        collide(i, j);
+        collide(i, static_cast<std::size_t>(ev.partner));
       } else {
         set_now(ev.t_transit);
         transit(i, ev.transit_kind);
