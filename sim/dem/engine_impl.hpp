@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "sim/core/error.hpp"
+#include "sim/core/interrupt.hpp"
 #include "sim/dem/contact/contact_model.hpp"
 #include "sim/dem/dopri5.hpp"
 #include "sim/dem/engine.hpp"
@@ -84,12 +85,21 @@ class Engine final : public DemEngine {
       const double span = t - time_;
       const double steps = std::floor(span / set_.dt + 1e-6);
       const auto n = static_cast<std::int64_t>(steps);
-      for (std::int64_t k = 0; k < n; ++k) verlet_step(set_.dt);
+      for (std::int64_t k = 0; k < n; ++k) {
+        // A stop request ends the call between two full steps; a later advance_to(t) then
+        // takes the remaining steps of the same schedule (time() accumulates the same sums).
+        if ((k & 63) == 63 && core::interrupt_requested()) return;
+        verlet_step(set_.dt);
+      }
       const double rest = t - time_;
       if (rest > 1e-6 * set_.dt) verlet_step(rest);
       time_ = t;  // snap (removes the rounding of the accumulated steps)
     } else {
-      while (time_ < t) dopri_step(t);
+      std::int64_t k = 0;
+      while (time_ < t) {
+        if ((++k & 63) == 0 && core::interrupt_requested()) return;  // between steps: exact
+        dopri_step(t);
+      }
       time_ = t;
       dp_->reset(time_);  // ARKODE's clock snaps too (a restart starts from exactly t)
     }

@@ -10,6 +10,7 @@
 
 #include "sim/core/engine.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/interrupt.hpp"
 #include "sim/core/lattice.hpp"
 
 namespace granular::dem {
@@ -43,6 +44,7 @@ std::vector<Vec3> random_placement(std::size_t n, const Vec3& L, std::mt19937_64
   const std::size_t max_attempts = 1000 * n + 100000;
   std::size_t attempts = 0;
   while (out.size() < n) {
+    if ((attempts & 0x3FF) == 0) core::throw_if_interrupted("the random placement of the initial state");
     if (++attempts > max_attempts)
       throw core::SceneError("particles.solid_fraction", "(random placement)",
                              "random sequential addition jammed; use initial.placement = "

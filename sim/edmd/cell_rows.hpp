@@ -49,9 +49,12 @@ class CellRows {
   using Start = std::int16_t;
 
   /// Lays out particles: `cells[id]` is particle id's cell, `data[id]` its hot data (data[id].id
-  /// is set to id). Within a cell particles are ordered by id.
-  void build(const core::Int3& nc, const std::vector<core::Int3>& cells,
-             std::vector<HotSlot> data) {
+  /// is set to id). Within a cell particles are ordered by id, or, when `sequence` is given (a
+  /// permutation of the ids), in the order of `sequence`: a store rebuilt with the ids in the
+  /// slot order of another store (slot_order()) and its capacity (`min_capacity`) holds the
+  /// same layout, which is how an exact restart reproduces a running engine.
+  void build(const core::Int3& nc, const std::vector<core::Int3>& cells, std::vector<HotSlot> data,
+             const std::vector<std::int32_t>* sequence = nullptr, std::size_t min_capacity = 0) {
     nc_ = nc;
     nchunk_ = (nc_[0] + kMaxRowCells - 1) / kMaxRowCells;
     if (nchunk_ < 1) nchunk_ = 1;
@@ -73,11 +76,15 @@ class CellRows {
       ++count[row(cells[i])];
     }
     std::vector<std::int32_t> order(n);
-    std::iota(order.begin(), order.end(), 0);
+    if (sequence != nullptr && sequence->size() == n) {
+      order = *sequence;
+    } else {
+      std::iota(order.begin(), order.end(), 0);
+    }
     std::stable_sort(order.begin(), order.end(),
                      [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
     const std::int32_t most = count.empty() ? 0 : *std::max_element(count.begin(), count.end());
-    cap_ = static_cast<std::size_t>(most + std::max(8, most / 4));
+    cap_ = std::max(static_cast<std::size_t>(most + std::max(8, most / 4)), min_capacity);
     check_capacity(cap_);
     slots_.assign(rows * cap_, HotSlot{});
     start_.assign(rows * stride_, 0);
@@ -130,6 +137,15 @@ class CellRows {
     return slots_[static_cast<std::size_t>(slot_[id])];
   }
   [[nodiscard]] std::int32_t slot_of(std::size_t id) const { return slot_[id]; }
+  /// The ids in slot order (row by row, cell by cell), for build(..., &sequence, capacity()).
+  [[nodiscard]] std::vector<std::int32_t> slot_order() const {
+    std::vector<std::int32_t> ids(slot_.size());
+    std::iota(ids.begin(), ids.end(), 0);
+    std::sort(ids.begin(), ids.end(), [&](std::int32_t a, std::int32_t b) {
+      return slot_[static_cast<std::size_t>(a)] < slot_[static_cast<std::size_t>(b)];
+    });
+    return ids;
+  }
   [[nodiscard]] std::size_t capacity() const { return cap_; }
   /// All slots of all rows (the largest slot index plus one).
   [[nodiscard]] std::size_t slot_count() const { return slots_.size(); }

@@ -9,6 +9,7 @@
 
 #include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/interrupt.hpp"
 #include "sim/core/lattice.hpp"
 #include "sim/edmd/cell_rows.hpp"
 #include "sim/edmd/collision_rules.hpp"
@@ -55,6 +56,9 @@ inline double round_to_int(double x) {
   return (x + kMagic) - kMagic;
 }
 
+/// Most cells per particle before the cells are widened (dilute boxes only).
+constexpr double kMaxCellsPerParticle = 64.0;
+
 constexpr std::int8_t kStripDown = 6;
 constexpr std::int8_t kStripUp = 7;
 
@@ -75,15 +79,22 @@ class EdmdEngine final : public core::Engine {
     next_relabel_ = relabel_period();
   }
 
+  /// Processes the events up to t_end. Returns early, between two events, when a stop is
+  /// requested (core::interrupt_requested(), polled every 1024 events): time() is then the last
+  /// event's time, and restart_extra() continues exactly, as if the call had not stopped.
   void advance_to(double t_end) override {
     while (queue_.top_key() <= t_end) {
+      if ((counters_.events & 0x3FF) == 0 && core::interrupt_requested()) {
+        time_ = std::max(time_, now_);
+        return;
+      }
       if (counters_.events >= next_relabel_) {
         // Periodic relabelling in cell order (locality of the per-particle arrays), every
         // kRelabelEvents events per particle: deterministic, and a restart from a checkpoint
         // rebuilds the same engine because the run driver restores at checkpoints too.
         time_ = now_;
         const core::ParticleState snapshot = state();
-        restore(snapshot, restart_extra());
+        rebuild(snapshot, relabel_extra());
         continue;
       }
       const std::size_t i = queue_.top();
@@ -122,23 +133,71 @@ class EdmdEngine final : public core::Engine {
     return sync_;
   }
 
+  /// Restart data: the counters and last collision times that a relabelling keeps, plus the
+  /// engine's complete internal state (stored delayed states, pending events, collision
+  /// counters, labels and the within-cell order of the cell store), so that restore() continues
+  /// exactly where the run stood, at any sample, without re-predicting anything.
   [[nodiscard]] core::RestartExtra restart_extra() const override {
-    core::RestartExtra e;
-    e.integer["counters"] = {counters_.events,         counters_.collisions,
-                             counters_.cell_crossings, counters_.invalid_events,
-                             counters_.regularised,    counters_.rapid};
-    std::vector<double> t_last(n_);
-    for (std::size_t k = 0; k < n_; ++k) t_last[static_cast<std::size_t>(id_[k])] = t_last_coll_[k];
-    e.real["t_last_collision"] = std::move(t_last);
+    core::RestartExtra e = relabel_extra();
+    auto& hot = e.real["edmd.hot"];
+    auto& ev_t = e.real["edmd.event_times"];
+    auto& le = e.real["edmd.le_shift"];
+    auto& tl = e.real["edmd.t_last_collision"];
+    auto& ev_i = e.integer["edmd.events"];
+    auto& per = e.integer["edmd.labels"];
+    hot.reserve(7 * n_);
+    ev_t.reserve(2 * n_);
+    ev_i.reserve(3 * n_);
+    per.reserve(11 * n_);
+    for (std::size_t k = 0; k < n_; ++k) {
+      const HotSlot& h = rows_.at(k);
+      for (int d = 0; d < 3; ++d) hot.push_back(h.x[d]);
+      for (int d = 0; d < 3; ++d) hot.push_back(h.v[d]);
+      hot.push_back(h.t);
+      ev_t.push_back(events_[k].t_coll);
+      ev_t.push_back(events_[k].t_transit);
+      ev_i.push_back(events_[k].partner);
+      ev_i.push_back(events_[k].partner_count);
+      ev_i.push_back(events_[k].transit_kind);
+      per.push_back(id_[k]);
+      per.push_back(rows_.slot_of(k));
+      for (int d = 0; d < 3; ++d) per.push_back(cell_[k][d]);
+      for (int d = 0; d < 3; ++d) per.push_back(image_[k][d]);
+      per.push_back(strip_[k]);
+      per.push_back(ncoll_[k]);
+      per.push_back(rapid_[k]);
+      le.push_back(le_shift_[k]);
+      tl.push_back(t_last_coll_[k]);
+    }
+    if constexpr (kRough) {
+      auto& sp = e.real["edmd.spin"];
+      sp.reserve(3 * n_);
+      for (std::size_t k = 0; k < n_; ++k)
+        for (int d = 0; d < 3; ++d) sp.push_back(spin_[k][d]);
+    }
+    e.real["edmd.scalars"] = {time_, now_, last_event_time_};
+    e.integer["edmd.scalars"] = {stalled_, next_relabel_,
+                                 static_cast<std::int64_t>(rows_.capacity())};
     return e;
+  }
+
+  /// Restores a run: exactly from restart_extra()'s internal state when the extra data holds it
+  /// (checkpoints of this engine), else by rebuilding from the synchronised state (a new run, or
+  /// a state from elsewhere).
+  void restore(const core::ParticleState& s, const core::RestartExtra& extra) override {
+    if (extra.real.count("edmd.hot") != 0) {
+      restore_exact(s, extra);
+    } else {
+      rebuild(s, extra);
+    }
   }
 
   /// (Re)builds the engine from a synchronised state. Particles get internal labels in cell
   /// order (id_ maps a label back to the particle id, which is all observers and outputs see),
   /// so neighbours are close in every per-particle array, and the hot data is laid out in cell
-  /// order (CellRows). A run that calls this at its checkpoints (as the run driver does) and a
-  /// restart from such a checkpoint hold identical engines.
-  void restore(const core::ParticleState& s, const core::RestartExtra& extra) override {
+  /// order (CellRows). Used at the start, at every relabelling, and for states from elsewhere;
+  /// `extra` may carry the counters and last collision times (relabel_extra()).
+  void rebuild(const core::ParticleState& s, const core::RestartExtra& extra) {
     n_ = s.size();
     box_ = s.box;
     time_ = s.time;
@@ -217,6 +276,140 @@ class EdmdEngine final : public core::Engine {
   }
 
  private:
+  /// What a relabelling carries over: the counters and the last collision times (by id).
+  [[nodiscard]] core::RestartExtra relabel_extra() const {
+    core::RestartExtra e;
+    e.integer["counters"] = {counters_.events,         counters_.collisions,
+                             counters_.cell_crossings, counters_.invalid_events,
+                             counters_.regularised,    counters_.rapid};
+    std::vector<double> t_last(n_);
+    for (std::size_t k = 0; k < n_; ++k) t_last[static_cast<std::size_t>(id_[k])] = t_last_coll_[k];
+    e.real["t_last_collision"] = std::move(t_last);
+    return e;
+  }
+
+  /// Restores restart_extra()'s internal state. The synchronised state `s` must be the one the
+  /// engine reported at that moment: it is recomputed from the internal state and compared bit
+  /// for bit, so an extra that does not belong to its state is refused.
+  void restore_exact(const core::ParticleState& s, const core::RestartExtra& extra) {
+    const std::size_t n = s.size();
+    auto fail = [](const std::string& what) {
+      throw core::SimulationError("edmd: restart data " + what);
+    };
+    auto real = [&](const char* k, std::size_t size) -> const std::vector<double>& {
+      const auto f = extra.real.find(k);
+      if (f == extra.real.end()) fail(std::string("lack ") + k);
+      if (f->second.size() != size)
+        fail(std::string(k) + " has " + std::to_string(f->second.size()) + " values, expected " +
+             std::to_string(size));
+      return f->second;
+    };
+    auto integer = [&](const char* k, std::size_t size) -> const std::vector<std::int64_t>& {
+      const auto f = extra.integer.find(k);
+      if (f == extra.integer.end()) fail(std::string("lack ") + k);
+      if (f->second.size() != size)
+        fail(std::string(k) + " has " + std::to_string(f->second.size()) + " values, expected " +
+             std::to_string(size));
+      return f->second;
+    };
+    const auto& hot = real("edmd.hot", 7 * n);
+    const auto& ev_t = real("edmd.event_times", 2 * n);
+    const auto& le = real("edmd.le_shift", n);
+    const auto& tl = real("edmd.t_last_collision", n);
+    const auto& ev_i = integer("edmd.events", 3 * n);
+    const auto& per = integer("edmd.labels", 11 * n);
+    const auto& scal = real("edmd.scalars", 3);
+    const auto& iscal = integer("edmd.scalars", 3);
+    const auto& cnt = integer("counters", 6);
+    const std::vector<double>* spin = kRough ? &real("edmd.spin", 3 * n) : nullptr;
+
+    n_ = n;
+    box_ = s.box;
+    sync_ = s;
+    if (kRough && sync_.omega.size() != n_) sync_.omega.assign(n_, Vec3::Zero());
+    if (sync_.image.size() != n_) sync_.image.assign(n_, Int3::Zero());
+    if (sync_.le_shift_x.size() != n_) sync_.le_shift_x.assign(n_, 0.0);
+    if (sync_.species.size() != n_) sync_.species.assign(n_, 0);
+    setup_grid();
+    time_ = scal[0];
+    if (time_ != s.time) fail("belong to t = " + std::to_string(time_) + ", not to the state's t");
+    set_now(scal[1]);
+    last_event_time_ = scal[2];
+    stalled_ = iscal[0];
+    next_relabel_ = iscal[1];
+    const auto cap = static_cast<std::size_t>(std::clamp<std::int64_t>(iscal[2], 0, 32767));
+    counters_.events = cnt[0];
+    counters_.collisions = cnt[1];
+    counters_.cell_crossings = cnt[2];
+    counters_.invalid_events = cnt[3];
+    counters_.regularised = cnt[4];
+    counters_.rapid = cnt[5];
+
+    id_.resize(n_);
+    cell_.resize(n_);
+    image_.resize(n_);
+    strip_.resize(n_);
+    ncoll_.resize(n_);
+    rapid_.resize(n_);
+    le_shift_.assign(le.begin(), le.end());
+    t_last_coll_.assign(tl.begin(), tl.end());
+    events_.assign(n_, PendingEvent{});
+    if constexpr (kRough) spin_.resize(n_);
+    std::vector<std::int64_t> slot(n_);
+    std::vector<char> seen(n_, 0);
+    std::vector<HotSlot> data(n_);
+    for (std::size_t k = 0; k < n_; ++k) {
+      const std::int64_t* p = &per[11 * k];
+      if (p[0] < 0 || static_cast<std::size_t>(p[0]) >= n_ || seen[static_cast<std::size_t>(p[0])])
+        fail("have an invalid label table at label " + std::to_string(k));
+      seen[static_cast<std::size_t>(p[0])] = 1;
+      id_[k] = static_cast<std::int32_t>(p[0]);
+      slot[k] = p[1];
+      for (int d = 0; d < 3; ++d) {
+        if (p[2 + d] < 0 || p[2 + d] >= nc_[d])
+          fail("put label " + std::to_string(k) + " in a cell outside the grid");
+        cell_[k][d] = static_cast<std::int32_t>(p[2 + d]);
+        image_[k][d] = static_cast<std::int32_t>(p[5 + d]);
+      }
+      strip_[k] = static_cast<std::int32_t>(p[8]);
+      ncoll_[k] = static_cast<std::uint32_t>(p[9]);
+      rapid_[k] = static_cast<std::int32_t>(p[10]);
+      PendingEvent& ev = events_[k];
+      ev.t_coll = ev_t[2 * k];
+      ev.t_transit = ev_t[2 * k + 1];
+      const std::int64_t partner = ev_i[3 * k], kind = ev_i[3 * k + 2];
+      if (partner < -1 || partner >= static_cast<std::int64_t>(n_) || kind < -1 || kind > kStripUp)
+        fail("have an invalid pending event at label " + std::to_string(k));
+      ev.partner = static_cast<std::int32_t>(partner);
+      ev.partner_count = static_cast<std::uint32_t>(ev_i[3 * k + 1]);
+      ev.transit_kind = static_cast<std::int8_t>(kind);
+      for (int d = 0; d < 3; ++d) {
+        data[k].x[d] = hot[7 * k + static_cast<std::size_t>(d)];
+        data[k].v[d] = hot[7 * k + 3 + static_cast<std::size_t>(d)];
+      }
+      data[k].t = hot[7 * k + 6];
+      if constexpr (kRough)
+        for (int d = 0; d < 3; ++d) spin_[k][d] = (*spin)[3 * k + static_cast<std::size_t>(d)];
+    }
+    std::vector<std::int32_t> sequence(n_);
+    std::iota(sequence.begin(), sequence.end(), 0);
+    std::stable_sort(sequence.begin(), sequence.end(),
+                     [&](std::int32_t a, std::int32_t b) { return slot[a] < slot[b]; });
+    rows_.build(nc_, cell_, std::move(data), &sequence, cap);
+    check_slot_range();
+    queue_.resize(n_);
+    for (std::size_t k = 0; k < n_; ++k)
+      queue_.update(k, std::min(events_[k].t_coll, events_[k].t_transit));
+    // The state the run reported must follow from the internal state, bit for bit.
+    const core::ParticleState given = sync_;
+    const core::ParticleState& mine = state();
+    for (std::size_t i = 0; i < n_; ++i)
+      if (mine.x[i] != given.x[i] || mine.v[i] != given.v[i] || mine.image[i] != given.image[i] ||
+          mine.le_shift_x[i] != given.le_shift_x[i] || (kRough && mine.omega[i] != given.omega[i]))
+        fail("do not reproduce the state of particle " + std::to_string(i) +
+             " (the state and the engine data of the checkpoint disagree)");
+  }
+
   [[nodiscard]] std::int64_t relabel_period() const {
     return static_cast<std::int64_t>(kRelabelEvents * static_cast<double>(n_)) + 1;
   }
@@ -278,10 +471,19 @@ class EdmdEngine final : public core::Engine {
   }
 
   // ---- cells ----------------------------------------------------------------------------
+  /// Cells at least one diameter wide; in a dilute box (more than kMaxCellsPerParticle cells
+  /// per particle, phi < 0.008) all cells are widened by one factor, so that the grid's memory
+  /// and the transits scale with N rather than with the volume.
   void setup_grid() {
     const Vec3& L = box_.length;
+    double width = 1.0;
+    const double cells_max =
+        std::max(kMaxCellsPerParticle * static_cast<double>(n_), 512.0);
+    if (L.prod() > cells_max) width = std::max(1.0, std::cbrt(L.prod() / cells_max));
     for (int d = 0; d < 3; ++d) {
-      nc_[d] = static_cast<std::int32_t>(std::floor(L[d] * (1.0 - 1e-12)));
+      nc_[d] = static_cast<std::int32_t>(std::floor(L[d] / width * (1.0 - 1e-12)));
+      if (width > 1.0) nc_[d] = std::max(nc_[d], std::min<std::int32_t>(
+                                                     4, static_cast<std::int32_t>(L[d])));
       if (nc_[d] < 4) {
         std::ostringstream m;
         m << "box edge " << d << " is " << L[d]
@@ -887,6 +1089,7 @@ std::vector<Vec3> random_positions(std::size_t n, const Vec3& L, std::mt19937_64
   x.reserve(n);
   std::size_t attempts = 0;
   while (x.size() < n) {
+    if ((attempts & 0x3FF) == 0) core::throw_if_interrupted("the random placement of the initial state");
     if (++attempts > 1000 * n + 100000)
       throw core::SimulationError("random sequential addition failed to place all particles");
     const Vec3 p(u(rng) * L[0], u(rng) * L[1], u(rng) * L[2]);
@@ -947,7 +1150,10 @@ core::ParticleState initial_state(const core::Scene& scene) {
       const auto target = static_cast<std::int64_t>(scene.initial.melt_collisions_per_particle *
                                                     static_cast<double>(n) / 2.0);
       double t = 0.0;
-      while (e.counters().collisions < target) e.advance_to(t += 0.05);
+      while (e.counters().collisions < target) {
+        e.advance_to(t += 0.05);
+        core::throw_if_interrupted("the melt stage of the initial state");
+      }
       const core::ParticleState& m = e.state();
       for (std::size_t i = 0; i < n; ++i) {
         s.x[i] = m.x[i];

@@ -1,5 +1,6 @@
 #include "sim/edmd/reference_engine.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/core/constants.hpp"
@@ -36,23 +37,39 @@ ReferenceCollision ReferenceEngine::step() {
     double d = std::fmod(shear_rate_ * s_.box.length[2] * t, lx);
     return d < 0 ? d + lx : d;
   };
-  const double off = offset_at(s_.time);
+  // Only minimum images are tested, which is exact within a horizon: any other image of a pair
+  // is at least L/2 away per axis, and cannot close to contact (distance 1) before the pair's
+  // relative displacement reaches L/2 - 1. Beyond the horizon (dilute gases, long free paths)
+  // everybody streams to it and the search starts again.
+  const double l_min = s_.box.length.minCoeff();
   double best = core::kNever;
   std::size_t bi = 0, bj = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = i + 1; j < n; ++j) {
-      core::Vec3 dr = s_.x[j] - s_.x[i];
-      core::Vec3 dv = s_.v[j] - s_.v[i];
-      reference_min_image(s_.box, shear_rate_, off, dr, dv);
-      const double t = quadratic_contact_time(dr, dv, 1.0);
-      if (t < best) {
-        best = t;
-        bi = i;
-        bj = j;
+  for (int round = 0;; ++round) {
+    if (round > 1000000) throw core::SimulationError("reference engine: no collision ahead");
+    double v_max = 0.0;
+    for (const auto& v : s_.v) v_max = std::max(v_max, v.norm());
+    const double v_rel = 2.0 * v_max + std::abs(shear_rate_) * s_.box.length[2];
+    const double horizon = v_rel > 0.0 ? 0.9 * (0.5 * l_min - 1.0) / v_rel : core::kNever;
+    const double off = offset_at(s_.time);
+    best = core::kNever;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) {
+        core::Vec3 dr = s_.x[j] - s_.x[i];
+        core::Vec3 dv = s_.v[j] - s_.v[i];
+        reference_min_image(s_.box, shear_rate_, off, dr, dv);
+        const double t = quadratic_contact_time(dr, dv, 1.0);
+        if (t < best) {
+          best = t;
+          bi = i;
+          bj = j;
+        }
       }
     }
+    if (best <= horizon) break;
+    if (!std::isfinite(horizon)) throw core::SimulationError("reference engine: no collision ahead");
+    for (std::size_t i = 0; i < n; ++i) s_.x[i] += s_.v[i] * horizon;
+    s_.time += horizon;
   }
-  if (!std::isfinite(best)) throw core::SimulationError("reference engine: no collision ahead");
   // Stream everybody (positions are not wrapped; minimum images take care of periodicity).
   for (std::size_t i = 0; i < n; ++i) s_.x[i] += s_.v[i] * best;
   s_.time += best;

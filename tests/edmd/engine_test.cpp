@@ -207,6 +207,29 @@ TEST(Engine, LongBoxWithChunkedRowsMatchesBruteForceTwin) {
   }
 }
 
+// A dilute box (phi = 0.002, 13,000 sigma^3 for 50 particles) has more than 64 cells per
+// particle: the engine widens its cells (here to about 1.6 sigma) so that the grid scales with
+// N, and must still find every collision of the brute-force twin. Free paths of about 60 sigma
+// amplify rounding by that factor per collision, so only the first 20 collisions (0.8 per
+// particle) are compared at 1e-9. The twin itself re-predicts within a horizon shorter than
+// any image change (ReferenceEngine::step), which the long flights here need.
+TEST(Engine, DiluteBoxWithWidenedCellsMatchesBruteForceTwin) {
+  for (bool shear : {false, true}) {
+    SCOPED_TRACE(shear ? "Lees-Edwards" : "periodic");
+    core::Scene s = shear ? test::sheared_gas(50, 0.002, 6) : test::periodic_gas(50, 0.002, 0.9, 6);
+    s.initial.placement = core::Placement::kRandom;
+    s.restitution = core::ConstantRestitution{0.9};
+    const core::ParticleState init = edmd::initial_state(s);
+    ASSERT_GT(init.box.length.prod(), 64.0 * 50.0);
+    EXPECT_GT(expect_matches_twin(s, 0.9, 20), 20);
+  }
+  // phi = 1e-6 at N = 200: a 471-sigma box, 1e8 unit cells; the widened grid stays small.
+  core::Scene s = test::sheared_gas(200, 1e-6, 7);
+  s.initial.placement = core::Placement::kRandom;
+  const auto engine = edmd::make_engine(s);
+  EXPECT_LT(engine->memory_bytes(), std::size_t{64} << 20);
+}
+
 // 10 cells per axis: transits in every direction far from the sliding face, which the
 // 4-cell boxes above barely exercise (face-only rescans after x, y and z transits).
 TEST(Engine, TenCellBoxMatchesBruteForceTwin) {

@@ -1,5 +1,8 @@
 #include "sim/core/observables/basic_observables.hpp"
 
+#include <stdexcept>
+#include <string>
+
 #include "sim/core/constants.hpp"
 
 namespace granular::core::observables {
@@ -14,17 +17,28 @@ double BasicObservables::last(const std::string& name) const {
   return (it == series_.end() || it->second.empty()) ? 0.0 : it->second.back();
 }
 
+std::vector<double> BasicObservables::interval_state() const {
+  std::vector<double> v{last_time_, static_cast<double>(collisions_)};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) v.push_back(coll_virial_(a, b));
+  return v;
+}
+
+void BasicObservables::restore_interval(const std::vector<double>& v) {
+  if (v.size() != 11)
+    throw std::invalid_argument("basic observables: interval state of " +
+                                std::to_string(v.size()) + " values, expected 11");
+  last_time_ = v[0];
+  collisions_ = static_cast<std::int64_t>(v[1]);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) coll_virial_(a, b) = v[static_cast<std::size_t>(2 + 3 * a + b)];
+}
+
 void BasicObservables::on_sample(const Sample& s) {
   const ParticleState& st = s.state;
   const double dt = s.state.time - last_time_;
   const bool have_interval = last_time_ >= 0.0 && dt > 0.0;
   last_time_ = st.time;
-  if (!s.production || !have_interval) {
-    coll_virial_.setZero();
-    collisions_ = 0;
-    has_virial_ = false;
-    return;
-  }
   const auto n = static_cast<double>(st.size());
   const double volume = st.box.length.prod();
   const double gd = st.box.shear_rate;
@@ -36,6 +50,13 @@ void BasicObservables::on_sample(const Sample& s) {
     c[kFlow] -= gd * st.x[i][kGradient];
     kin.noalias() += c * c.transpose();
     if (!st.omega.empty()) wsum += st.omega[i];
+  }
+  last_temperature_ = kin.trace() / (3.0 * n);
+  if (!s.production || !have_interval) {
+    coll_virial_.setZero();
+    collisions_ = 0;
+    has_virial_ = false;
+    return;
   }
   double rot = 0.0;
   if (!st.omega.empty()) {

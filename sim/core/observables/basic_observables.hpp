@@ -38,6 +38,13 @@ class BasicObservables final : public Observer {
   }
   /// Sampled values of the last sample (for progress lines).
   [[nodiscard]] double last(const std::string& name) const;
+  /// T* of the last sample, equilibration samples too (progress lines).
+  [[nodiscard]] double last_temperature() const { return last_temperature_; }
+  /// The accumulators of the interval since the last sample ({last sample time, collisions,
+  /// collisional virial (9, row-major)}), for a checkpoint written between two samples.
+  [[nodiscard]] std::vector<double> interval_state() const;
+  /// Restores interval_state() (throws std::invalid_argument on a wrong size).
+  void restore_interval(const std::vector<double>& state);
 
  private:
   double kappa_;
@@ -46,6 +53,7 @@ class BasicObservables final : public Observer {
   bool has_virial_ = false;
   std::int64_t collisions_ = 0;
   double last_time_ = -1.0;
+  double last_temperature_ = 0.0;
   std::map<std::string, std::vector<double>> series_;
 };
 
