@@ -16,6 +16,8 @@ option(GRANULAR_BUILD_BENCHMARKS "Build the Google Benchmark suite" OFF)
 option(GRANULAR_SANITIZERS "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(GRANULAR_WARNINGS_AS_ERRORS "Treat warnings as errors" OFF)
 option(GRANULAR_NATIVE "Compile with -march=native (never required)" OFF)
+set(GRANULAR_VERSION "" CACHE STRING
+    "Code version recorded in outputs when the source tree is not its own git checkout")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode cvode nvecserial)

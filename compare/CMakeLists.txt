@@ -14,6 +14,7 @@ target_link_libraries(granular_compare PUBLIC granular_core granular_theory gran
 
 add_custom_target(granular_version
   COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+          "-DFALLBACK=${GRANULAR_VERSION}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/version.cmake
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   COMMENT "code version")

@@ -1,6 +1,6 @@
 #include "compare/run_driver.hpp"
 
-#include <atomic>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -14,10 +14,12 @@
 #include "compare/progress.hpp"
 #include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/interrupt.hpp"
 #include "sim/core/observables/basic_observables.hpp"
 #include "sim/core/observables/block_averager.hpp"
 #include "sim/dem/make_engine.hpp"
 #include "sim/edmd/engine.hpp"
+#include "sim/io/atomic_file.hpp"
 #include "sim/io/checkpoint.hpp"
 #include "sim/io/h5md_writer.hpp"
 #include "sim/io/scene_file.hpp"
@@ -25,12 +27,9 @@
 namespace granular::compare {
 namespace {
 
-// The one piece of process-wide state: a signal handler can only talk through a flag.
-volatile std::sig_atomic_t g_interrupt_requested = 0;  // NOLINT
+namespace fs = std::filesystem;
 
-extern "C" void on_interrupt(int /*signal*/) { g_interrupt_requested = 1; }
-
-
+extern "C" void on_interrupt(int /*signal*/) { core::request_interrupt(); }
 
 /// Block-averaged mean and standard error of a sampled series (core::observables::block_estimate
 /// with at most `blocks` blocks; a series too short for two blocks has no error estimate).
@@ -38,6 +37,78 @@ core::observables::Estimate steady_average(const std::vector<double>& series, in
   if (series.size() < 2) return {series.empty() ? 0.0 : series.front(), 0.0};
   const std::size_t b = std::min<std::size_t>(static_cast<std::size_t>(blocks), series.size());
   return core::observables::block_estimate(series, b);
+}
+
+std::string gib(double bytes) {
+  std::ostringstream s;
+  s.precision(3);
+  s << bytes / (1024.0 * 1024.0 * 1024.0) << " GiB";
+  return s.str();
+}
+
+/// The run driver's own place in a checkpoint (accumulators "driver.*"): where the sample
+/// schedule stands and what the earlier segments of the run cost.
+struct DriverState {
+  std::int64_t next_sample = -1;  ///< index of the sample being advanced to (-1: from time)
+  std::int64_t production_collisions_start = -1;
+  double wall_time_s = 0.0;  ///< loop wall time of all earlier segments
+  double init_wall_time_s = 0.0;
+  std::int64_t segments = 0;  ///< segments before this one (0 for a new run)
+};
+
+constexpr const char* kDriverKeys[] = {"driver.next_sample", "driver.production_collisions_start",
+                                       "driver.wall_time_s", "driver.init_wall_time_s",
+                                       "driver.segments"};
+
+DriverState driver_state_of(const io::CheckpointData& ck) {
+  DriverState d;
+  auto get = [&](const char* key, double fallback) {
+    const auto it = ck.accumulators.find(key);
+    return it == ck.accumulators.end() || it->second.size() != 1 ? fallback : it->second[0];
+  };
+  d.next_sample = static_cast<std::int64_t>(get(kDriverKeys[0], -1.0));
+  d.production_collisions_start = static_cast<std::int64_t>(get(kDriverKeys[1], -1.0));
+  d.wall_time_s = get(kDriverKeys[2], 0.0);
+  d.init_wall_time_s = get(kDriverKeys[3], 0.0);
+  d.segments = static_cast<std::int64_t>(get(kDriverKeys[4], 1.0));
+  return d;
+}
+
+/// The files a run writes into its output directory.
+bool is_run_output(const std::string& name) {
+  return name == "summary.json" || name == "checkpoint.h5" || name.rfind("trajectory", 0) == 0;
+}
+
+/// Prepares out_dir: removes stale temporary files of an earlier, killed run and refuses a
+/// directory that already holds files, unless the run continues the checkpoint in that very
+/// directory (its files are then the run's own) or `force` is given.
+void prepare_output_dir(const RunOptions& opt, const std::string& trajectory_name) {
+  if (opt.out_dir.empty()) return;
+  std::error_code ec;
+  fs::create_directories(opt.out_dir, ec);
+  if (ec || !fs::is_directory(opt.out_dir))
+    throw std::runtime_error("cannot create output directory '" + opt.out_dir +
+                             "': " + (ec ? ec.message() : "not a directory"));
+  io::remove_stale_temp_files(opt.out_dir);
+  bool continues_here = false;
+  if (!opt.resume_from.empty()) {
+    const fs::path ck_dir = fs::absolute(opt.resume_from).parent_path();
+    continues_here = fs::equivalent(ck_dir, fs::absolute(opt.out_dir), ec);
+  }
+  std::vector<std::string> present;
+  for (const auto& entry : fs::directory_iterator(opt.out_dir)) {
+    const std::string name = entry.path().filename().string();
+    if (continues_here && is_run_output(name) && name != trajectory_name) continue;
+    present.push_back(name);
+  }
+  if (present.empty() || opt.force) return;
+  std::sort(present.begin(), present.end());
+  std::string list;
+  for (std::size_t k = 0; k < present.size() && k < 4; ++k)
+    list += (k ? ", " : "") + present[k];
+  if (present.size() > 4) list += ", ...";
+  throw std::runtime_error("output directory '" + opt.out_dir + "' already holds " + list +
+                           "; choose another --out, or give --force to replace its files");
 }
 
 }  // namespace
@@ -67,6 +138,72 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene, const core::
   throw core::SceneError("engine", "?", "unknown engine");
 }
 
+void check_resume_overrides(const std::vector<io::Override>& overrides) {
+  static const char* kAllowed[] = {"run.duration",          "run.duration_strain",
+                                   "run.equilibration",     "run.equilibration_strain",
+                                   "run.max_events",        "run.collisions_per_particle",
+                                   "output.sample_interval", "output.sample_interval_strain",
+                                   "output.snapshot_interval", "output.snapshot_interval_strain",
+                                   "output.checkpoint_interval",
+                                   "output.checkpoint_interval_strain",
+                                   "output.progress_interval", "output.blocks"};
+  for (const auto& [key, value] : overrides) {
+    const bool ok = std::any_of(std::begin(kAllowed), std::end(kAllowed),
+                                [&](const char* a) { return key == a; });
+    if (!ok)
+      throw core::SceneError(key, value,
+                             "cannot change on --resume (the checkpoint fixes the physics, the "
+                             "particles and the seed); only run.* lengths and output.* cadence "
+                             "may change");
+  }
+}
+
+std::size_t estimate_run_memory(const core::Scene& scene) {
+  const core::UnitSystem u = core::reduced_units(scene);
+  const core::Vec3 L = scene.box_lengths() / u.length;
+  const auto n = static_cast<double>(scene.particles.count);
+  double cells[3];
+  for (int d = 0; d < 3; ++d) cells[d] = std::max(1.0, std::floor(L[d]));
+  double bytes = 0.0;
+  if (scene.engine == core::EngineKind::kEdmd) {
+    // The engine widens its cells in dilute boxes to at most 64 per particle (setup_grid).
+    const double cells_max = std::max(64.0 * n, 512.0);
+    if (L.prod() > cells_max) {
+      const double width = std::cbrt(L.prod() / cells_max);
+      for (int d = 0; d < 3; ++d) cells[d] = std::max(1.0, std::floor(L[d] / width));
+    }
+    // Engine: about 330 B/particle (hot record, pending event, queue, labels, synchronised
+    // state); the initial state's melt stage holds a second engine, and the run a state copy
+    // and the checkpoint's data (about 300 B/particle). Cell store: one row per (y, z) cell
+    // and chunk of 32 x cells, at least 8 slots of 64 B each plus 16-bit starts.
+    const double rows = cells[1] * cells[2] * std::ceil(cells[0] / 32.0);
+    const double cell_store = rows * (8.0 * 64.0 + 2.0 * 33.0) + 4.0 * 3.0 * (cells[0] + 1.0);
+    bytes = n * 1000.0 + 2.0 * cell_store;
+  } else {
+    // DEM: state and integrator buffers (up to 9 copies of the 9N state for Dormand-Prince),
+    // neighbour lists with contact history (about 20 partners of 40 B), the cell grid.
+    bytes = n * (9.0 * 72.0 + 20.0 * 40.0 + 400.0) + cells[0] * cells[1] * cells[2] * 8.0;
+  }
+  return static_cast<std::size_t>(std::min(bytes, 1e19));
+}
+
+std::size_t available_memory() {
+  double avail = 0.0;
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  double value = 0.0;
+  std::string unit;
+  while (meminfo >> key >> value >> unit)
+    if (key == "MemAvailable:") avail = value * 1024.0;
+  for (const char* path : {"/sys/fs/cgroup/memory.max",
+                           "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    std::ifstream f(path);
+    double limit = 0.0;
+    if (f >> limit && limit > 0.0) avail = avail > 0.0 ? std::min(avail, limit) : limit;
+  }
+  return avail > 0.0 ? static_cast<std::size_t>(avail) : static_cast<std::size_t>(-1);
+}
+
 RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   const core::UnitSystem units = core::reduced_units(scene);
   const auto n = static_cast<double>(scene.particles.count);
@@ -85,25 +222,67 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   const std::int64_t snapshot_every = every(scene.output.snapshot_interval);
   const std::int64_t checkpoint_every = every(scene.output.checkpoint_interval);
 
-  if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
+  // ---- checks before anything is written ---------------------------------------------------
+  const std::size_t need = estimate_run_memory(scene);
+  const std::size_t have = available_memory();
+  if (need > have)
+    throw std::runtime_error("the scene needs about " + gib(static_cast<double>(need)) +
+                             " of memory (N = " + std::to_string(scene.particles.count) +
+                             ", engine and cell grid), more than the " +
+                             gib(static_cast<double>(have)) + " available");
+
+  io::CheckpointData ck;
+  DriverState prev;
+  if (!opt.resume_from.empty()) {
+    ck = io::read_checkpoint(opt.resume_from);
+    const std::string want = scene.engine == core::EngineKind::kDem ? "dem" : "edmd";
+    if (ck.engine != want)
+      throw std::runtime_error("checkpoint '" + opt.resume_from + "' was written by engine '" +
+                               ck.engine + "', the scene asks for '" + want + "'");
+    if (ck.state.size() != static_cast<std::size_t>(scene.particles.count))
+      throw std::runtime_error("checkpoint '" + opt.resume_from + "' holds " +
+                               std::to_string(ck.state.size()) + " particles, the scene " +
+                               std::to_string(scene.particles.count));
+    if (t_end <= ck.state.time)
+      throw std::runtime_error(
+          "the run ends at t* = " + core::format_value(t_end) + ", not after the checkpoint's t* = " +
+          core::format_value(ck.state.time) +
+          "; extend it, e.g. --set run.duration_strain=" +
+          core::format_value(std::ceil(2.0 * ck.state.time - t_eq)));
+    if (ck.code_version != opt.code_version)
+      std::fprintf(stderr,
+                   "[granular] warning: checkpoint '%s' was written by code version %s, this is "
+                   "%s: the continuation is bit for bit only on the same build\n",
+                   opt.resume_from.c_str(), ck.code_version.c_str(), opt.code_version.c_str());
+    prev = driver_state_of(ck);
+  }
+  const std::int64_t segment = prev.segments + 1;
+  const std::string trajectory_name =
+      segment == 1 ? "trajectory.h5" : "trajectory_part" + std::to_string(segment) + ".h5";
+  prepare_output_dir(opt, trajectory_name);
   const std::string ck_path = opt.out_dir.empty() ? "" : opt.out_dir + "/checkpoint.h5";
 
+  // ---- engine ------------------------------------------------------------------------------
   const auto t_init = Clock::now();
   std::unique_ptr<core::Engine> engine;
   core::observables::BasicObservables basic(scene.particles.kappa);
   std::int64_t sample_index = 0;
+  std::int64_t production_collisions_start = -1;
   if (!opt.resume_from.empty()) {
-    io::CheckpointData ck = io::read_checkpoint(opt.resume_from);
-    if (ck.engine != (scene.engine == core::EngineKind::kDem ? "dem" : "edmd"))
-      throw std::runtime_error("checkpoint '" + opt.resume_from + "' was written by engine '" +
-                               ck.engine + "'");
     engine = make_engine(scene, ck.state);
     engine->restore(ck.state, ck.extra);
     std::map<std::string, std::vector<double>> series;
     for (auto& [k, v] : ck.accumulators)
       if (k.rfind("basic.", 0) == 0) series[k.substr(6)] = v;
     basic.restore(std::move(series), ck.state.time);
-    sample_index = std::llround(ck.state.time / dt_sample);
+    if (const auto it = ck.accumulators.find("basic_interval"); it != ck.accumulators.end())
+      basic.restore_interval(it->second);
+    // The sample being advanced to when the checkpoint was written (an interrupt can stop a
+    // run between two samples); checkpoints without it were written at a sample.
+    sample_index = prev.next_sample >= 1 ? prev.next_sample - 1
+                                         : std::llround(ck.state.time / dt_sample);
+    production_collisions_start = prev.production_collisions_start;
+    ck = io::CheckpointData{};  // release the checkpoint's copy of the state
   } else {
     engine = make_engine(scene);
   }
@@ -120,29 +299,37 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     h.units = units;
     h.seed = scene.seed;
     h.author = "granular run";
-    writer = std::make_unique<io::H5mdWriter>(
-        opt.out_dir + (opt.resume_from.empty() ? "/trajectory.h5" : "/trajectory_resumed.h5"), h);
+    writer = std::make_unique<io::H5mdWriter>(opt.out_dir + "/" + trajectory_name, h);
   }
 
-  auto write_checkpoint = [&](const core::ParticleState& st) {
+  const auto t_loop = Clock::now();
+  // Writes the checkpoint of the engine as it stands: at a sample, or between two samples after
+  // a stop request (the engine's restart data continues exactly from either).
+  auto write_checkpoint = [&](std::int64_t next_sample) {
     if (ck_path.empty()) return;
-    io::CheckpointData ck;
-    ck.state = st;
-    ck.extra = engine->restart_extra();
-    ck.counters = engine->counters();
-    ck.engine = engine->name();
-    ck.scene_toml = scene.source_text;
-    ck.code_version = opt.code_version;
-    for (const auto& [k, v] : basic.series()) ck.accumulators["basic." + k] = v;
-    io::write_checkpoint(ck_path, ck);
+    io::CheckpointData out;
+    out.state = engine->state();
+    out.extra = engine->restart_extra();
+    out.counters = engine->counters();
+    out.engine = engine->name();
+    out.scene_toml = scene.source_text;
+    out.code_version = opt.code_version;
+    for (const auto& [k, v] : basic.series()) out.accumulators["basic." + k] = v;
+    out.accumulators["basic_interval"] = basic.interval_state();
+    out.accumulators[kDriverKeys[0]] = {static_cast<double>(next_sample)};
+    out.accumulators[kDriverKeys[1]] = {static_cast<double>(production_collisions_start)};
+    out.accumulators[kDriverKeys[2]] = {prev.wall_time_s + seconds_since(t_loop)};
+    out.accumulators[kDriverKeys[3]] = {prev.init_wall_time_s + init_wall};
+    out.accumulators[kDriverKeys[4]] = {static_cast<double>(segment)};
+    io::write_checkpoint(ck_path, out);
   };
 
-  const auto t_loop = Clock::now();
   auto t_progress = t_loop;
   const core::EngineCounters c0 = engine->counters();
+  const double t_start = engine->time();
   bool interrupted = false;
-  std::int64_t production_collisions_start = -1;
   double time_now = engine->time();
+  std::int64_t next_sample = sample_index + 1;
   while (true) {
     if (time_now >= t_end - 1e-12 * std::max(1.0, t_end)) break;
     const core::EngineCounters c = engine->counters();
@@ -151,14 +338,20 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
         2.0 * static_cast<double>(c.collisions - production_collisions_start) / n >=
             scene.run.collisions_per_particle)
       break;
-    if (g_interrupt_requested) {
+    if (core::interrupt_requested()) {
       interrupted = true;
       break;
     }
-    ++sample_index;
-    const double t_target = std::min(static_cast<double>(sample_index) * dt_sample, t_end);
+    next_sample = sample_index + 1;
+    const double t_target = std::min(static_cast<double>(next_sample) * dt_sample, t_end);
     engine->advance_to(t_target);
     time_now = engine->time();
+    if (time_now < t_target) {  // stopped between two samples by a stop request
+      interrupted = true;
+      break;
+    }
+    sample_index = next_sample;
+    ++next_sample;
     const bool production = time_now >= t_eq - 1e-12 * std::max(1.0, t_eq);
     const core::EngineCounters cs = engine->counters();
     if (production && production_collisions_start < 0) production_collisions_start = cs.collisions;
@@ -179,34 +372,34 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
         writer->write_observable("P_star", cs.events, time_now, p);
       }
     }
-    if (checkpoint_every > 0 && sample_index % checkpoint_every == 0) {
-      const core::ParticleState copy = st;
-      write_checkpoint(copy);
-      // Re-synchronise the live run exactly as a restart from this checkpoint would.
-      engine->restore(copy, engine->restart_extra());
-    }
+    if (checkpoint_every > 0 && sample_index % checkpoint_every == 0)
+      write_checkpoint(next_sample);
     if (!opt.quiet && seconds_since(t_progress) >= scene.output.progress_interval_s) {
       t_progress = Clock::now();
       const double wall = seconds_since(t_loop);
       const double ev_rate = static_cast<double>(cs.events - c0.events) / wall;
       const double co_rate = static_cast<double>(cs.collisions - c0.collisions) / wall;
-      const double frac = std::isfinite(t_end) ? time_now / t_end : 0.0;
-      const double eta = frac > 0.0 ? wall * (1.0 - frac) / frac : NAN;
+      const bool finite_end = std::isfinite(t_end) && t_end < core::kNever;
+      const double frac = finite_end ? time_now / t_end : 0.0;
+      // ETA from this segment's pace (a resumed run starts at t_start, not at 0).
+      const double done = time_now - t_start;
+      const double eta = finite_end && done > 0.0 ? wall * (t_end - time_now) / done : NAN;
       std::fprintf(stderr,
                    "[granular] t* %.3f/%.3f (%4.1f%%) %s | events/s %.3g | collisions/s %.3g | "
                    "T* %.4g | ETA %s\n",
                    time_now, t_end, 100.0 * frac, production ? "prod" : "equil", ev_rate,
-                   co_rate, basic.last("T"), hms(eta).c_str());
+                   co_rate, basic.last_temperature(), hms(eta).c_str());
     }
   }
   const double loop_wall = seconds_since(t_loop);
-  const core::ParticleState final_state = engine->state();
+  write_checkpoint(next_sample);
+  const core::ParticleState& final_state = engine->state();
   const core::EngineCounters cf = engine->counters();
-  write_checkpoint(final_state);
   const core::Sample final_sample{final_state, cf.events, cf.collisions, true};
   for (core::Observer* o : opt.observers) o->on_finish(final_sample);
   if (writer) {
     writer->on_finish(final_sample);
+    writer->flush();  // a failed write is an error here, not in the destructor
     writer.reset();
   }
 
@@ -227,24 +420,30 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   j["engine"] = engine->name();
   j["n_particles"] = scene.particles.count;
   j["solid_fraction"] = scene.particles.solid_fraction;
-  j["events"] = cf.events - c0.events;
-  j["collisions"] = cf.collisions - c0.collisions;
-  j["cell_crossings"] = cf.cell_crossings - c0.cell_crossings;
-  j["invalid_events"] = cf.invalid_events - c0.invalid_events;
-  j["regularised_collisions"] = cf.regularised - c0.regularised;
-  j["rapid_collisions"] = cf.rapid - c0.rapid;
-  if (cf.rapid - c0.rapid > 0 && !opt.quiet)
+  // Counters and wall times cover the whole run (all segments, like the averages); the
+  // segment_* keys and the rates describe this segment alone.
+  j["segments"] = segment;
+  j["events"] = cf.events;
+  j["collisions"] = cf.collisions;
+  j["cell_crossings"] = cf.cell_crossings;
+  j["invalid_events"] = cf.invalid_events;
+  j["regularised_collisions"] = cf.regularised;
+  j["rapid_collisions"] = cf.rapid;
+  j["steps"] = cf.steps;
+  j["force_evaluations"] = cf.force_evaluations;
+  j["segment_events"] = cf.events - c0.events;
+  j["segment_collisions"] = cf.collisions - c0.collisions;
+  j["wall_time_s"] = prev.wall_time_s + loop_wall;
+  j["init_wall_time_s"] = prev.init_wall_time_s + init_wall;
+  j["segment_wall_time_s"] = loop_wall;
+  j["events_per_second"] = static_cast<double>(cf.events - c0.events) / loop_wall;
+  j["collisions_per_second"] = static_cast<double>(cf.collisions - c0.collisions) / loop_wall;
+  if (cf.rapid - c0.rapid > 0)  // a warning, shown also with --quiet
     std::fprintf(stderr,
                  "[granular] warning: %lld collisions followed the particle's previous one within "
                  "1e-10 max(1, t) time units: inelastic collapse; regularise with collision.tc "
                  "(TC model)\n",
                  static_cast<long long>(cf.rapid - c0.rapid));
-  j["steps"] = cf.steps - c0.steps;
-  j["force_evaluations"] = cf.force_evaluations - c0.force_evaluations;
-  j["wall_time_s"] = loop_wall;
-  j["init_wall_time_s"] = init_wall;
-  j["events_per_second"] = static_cast<double>(cf.events - c0.events) / loop_wall;
-  j["collisions_per_second"] = static_cast<double>(cf.collisions - c0.collisions) / loop_wall;
   j["time_star"] = final_state.time;
   j["production_time_star"] = std::max(0.0, final_state.time - t_eq);
   j["samples"] = series("T").size();
@@ -279,10 +478,8 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   RunResult result;
   result.summary_json = j.dump(2);
   result.interrupted = interrupted;
-  if (!opt.out_dir.empty()) {
-    std::ofstream f(opt.out_dir + "/summary.json");
-    f << result.summary_json << "\n";
-  }
+  if (!opt.out_dir.empty())
+    io::write_text_file_atomically(opt.out_dir + "/summary.json", result.summary_json + "\n");
   return result;
 }
 

@@ -10,13 +10,15 @@
 
 #include "sim/core/engine.hpp"
 #include "sim/core/scene.hpp"
+#include "sim/io/scene_file.hpp"
 
 namespace granular::compare {
 
 struct RunOptions {
   std::string out_dir;        ///< empty: no files, summary to stdout only
   std::string resume_from;    ///< checkpoint to continue from (scene taken from it)
-  bool quiet = false;         ///< no progress lines
+  bool quiet = false;         ///< no progress lines (warnings are still printed)
+  bool force = false;         ///< allow writing into a non-empty out_dir (replacing its files)
   std::string code_version = "unknown";
   /// Extra observers (analysis): they receive every collision, every sample through on_sample
   /// (equilibration samples too: check Sample::production), and on_finish at the end. Not owned.
@@ -33,10 +35,27 @@ struct RunResult {
   bool interrupted = false;
 };
 
-/// Runs the scene to its end (or SIGINT, which writes a final checkpoint and closes files).
+/// Runs the scene to its end, or until a stop request (SIGINT/SIGTERM through
+/// install_interrupt_handler(), or core::request_interrupt()), which ends the run within a
+/// fraction of a second, writes a final checkpoint from which --resume continues bit for bit,
+/// and closes the files. Refuses, before anything is written: a non-empty out_dir (unless
+/// force), a scene whose estimated memory exceeds what the machine has, a checkpoint whose
+/// state is invalid or does not belong to the scene, and a run that would end before the
+/// checkpoint's time.
 RunResult run_scene(const core::Scene& scene, const RunOptions& options);
 
-/// Installs the SIGINT/SIGTERM handler that makes run_scene stop cleanly at the next sample.
+/// Scene keys that may change when a run is resumed: run lengths and stopping rules, and the
+/// output cadence. Throws core::SceneError naming the first other key in `overrides`.
+void check_resume_overrides(const std::vector<io::Override>& overrides);
+
+/// Installs the SIGINT/SIGTERM handler that makes run_scene stop cleanly (core/interrupt.hpp).
 void install_interrupt_handler();
+
+/// Bytes a run of `scene` will need at its peak (engine data, state copies, initial state and
+/// output buffers), an estimate for refusing scenes that cannot fit.
+[[nodiscard]] std::size_t estimate_run_memory(const core::Scene& scene);
+
+/// Bytes of memory this process can still get: MemAvailable, bounded by a cgroup limit.
+[[nodiscard]] std::size_t available_memory();
 
 }  // namespace granular::compare

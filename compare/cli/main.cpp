@@ -2,6 +2,7 @@
 /// The `granular` command-line program: run, theory, contact, validate, analyze.
 #include <CLI/CLI.hpp>
 #include <exception>
+#include <new>
 #include <iostream>
 
 #include "compare/cli/commands.hpp"
@@ -21,6 +22,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "granular: error: out of memory (an allocation failed); reduce particles.count "
+                 "or the box volume (particles.solid_fraction), or free memory\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "granular: error: " << e.what() << "\n";
     return 2;

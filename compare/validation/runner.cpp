@@ -1,5 +1,6 @@
 #include "compare/validation/runner.hpp"
 
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -21,6 +22,7 @@
 #include "compare/validation/references.hpp"
 #include "compare/validation/run_analysis.hpp"
 #include "compare/validation/json_number.hpp"
+#include "sim/core/interrupt.hpp"
 
 namespace granular::compare::validation {
 namespace {
@@ -463,6 +465,8 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
         const RunResult rr = run_scene(*job.scene, ro);
         interrupted = rr.interrupted;
         if (!interrupted) rec = analysis.record(rr.summary_json);
+      } catch (const core::Interrupted&) {
+        interrupted = true;  // stopped while building the initial state
       } catch (const std::exception& e) {
         rec = json::object();
         rec["error"] = e.what();

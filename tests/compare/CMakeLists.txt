@@ -23,3 +23,24 @@ granular_add_test(validation_cache_test SOURCES validation_cache_test.cpp
 granular_add_test(validation_quick_case_test SOURCES validation_quick_case_test.cpp
   LIBS granular_compare LABELS validation)
 target_compile_definitions(validation_quick_case_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Real SIGINT/SIGTERM against the binary: bit-for-bit resume, prompt stop in the melt stage.
+add_test(NAME cli_signal_resume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_signal_test.sh $<TARGET_FILE:granular> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_signal_resume PROPERTIES LABELS regression TIMEOUT 300)
+
+# The code version comes from git only when the source tree is its own checkout.
+add_test(NAME code_version_only_from_own_checkout
+  COMMAND bash -c "d=$(mktemp -d) && ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}/compare -DOUT=$d/v.cpp -P ${PROJECT_SOURCE_DIR}/compare/cli/version.cmake && grep -q unknown $d/v.cpp && ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}/compare -DFALLBACK=1.2.3 -DOUT=$d/w.cpp -P ${PROJECT_SOURCE_DIR}/compare/cli/version.cmake && grep -q 1.2.3 $d/w.cpp")
+set_tests_properties(code_version_only_from_own_checkout PROPERTIES LABELS unit)
+
+# `--set k=v SCENE` leaves SCENE to the positional argument; --quiet with --out prints nothing.
+add_test(NAME cli_set_before_scene_and_quiet
+  COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:granular> run --set particles.count=300 --set run.duration_strain=1 --set run.equilibration_strain=0.5 ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --out $d/o --quiet > $d/stdout && test ! -s $d/stdout && grep -q T_star $d/o/summary.json")
+set_tests_properties(cli_set_before_scene_and_quiet PROPERTIES LABELS unit)
+
+# --resume takes its scene from the checkpoint: a SCENE file beside it, or --set of a key that
+# fixes the physics, is refused before anything runs.
+add_test(NAME cli_resume_refuses_contradictions
+  COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --set particles.count=300 --set run.duration_strain=1 --set run.equilibration_strain=0.5 --out $d/a --quiet && ! $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --resume $d/a/checkpoint.h5 2>$d/e1 && grep -q 'not both' $d/e1 && ! $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --set particles.count=500 --set run.duration_strain=2 2>$d/e2 && grep -q 'particles.count' $d/e2 && ! $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --out $d/a 2>$d/e3 && grep -q 'checkpoint' $d/e3 && $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --set run.duration_strain=2 --out $d/a --quiet && test -e $d/a/trajectory_part2.h5")
+set_tests_properties(cli_resume_refuses_contradictions PROPERTIES LABELS unit)

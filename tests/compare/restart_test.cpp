@@ -2,11 +2,18 @@
 /// driver writes the files and keys the issue asks for.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "compare/run_driver.hpp"
+#include "sim/core/error.hpp"
+#include "sim/core/interrupt.hpp"
 #include "sim/io/checkpoint.hpp"
 #include "tests/support/scene_builders.hpp"
 
@@ -65,6 +72,314 @@ TEST(Restart, ResumedRunContinuesBitForBit) {
   EXPECT_TRUE(j.contains("T_star_err") && j.contains("P_star_err"));
   EXPECT_TRUE(fs::exists(dir / "a" / "trajectory.h5"));
   fs::remove_all(dir);
+}
+
+
+// ---- interrupted runs ----------------------------------------------------------------------
+
+/// A small sheared DEM packing (linear Kelvin + Mindlin friction), one thread.
+core::Scene dem_restart_scene(double strain, const char* integrator) {
+  core::Scene s = test::sheared_gas(200, 0.5, 91);
+  s.engine = core::EngineKind::kDem;
+  s.particles.diameter = 4.8e-3;
+  s.particles.mass = 2500.0 * 3.14159265358979323846 * std::pow(4.8e-3, 3) / 6.0;
+  s.boundary = core::LeesEdwards{20.0};
+  s.dem.normal_model = "linear";
+  s.dem.tangential_model = "mindlin";
+  s.dem.mu = 0.4;
+  s.dem.integrator = integrator;
+  s.dem.rtol = 0.0;
+  s.dem.threads = 1;
+  s.run.duration = strain / 20.0;
+  s.output.sample_interval = 0.05 / 20.0;
+  s.output.checkpoint_interval = 0.0;
+  s.output.progress_interval_s = 1e9;
+  return s;
+}
+
+/// Raises a real signal (through the installed handler) at the first collision after time
+/// `at_time`, or at a chosen sample.
+class RaiseAt final : public core::Observer {
+ public:
+  RaiseAt(int signal, double at_time, std::int64_t at_sample)
+      : signal_(signal), at_time_(at_time), at_sample_(at_sample) {}
+  void on_collision(const core::CollisionRecord& c) override {
+    if (at_time_ >= 0.0 && c.t > at_time_) {
+      at_time_ = -1.0;
+      std::raise(signal_);
+    }
+  }
+  void on_sample(const core::Sample& /*s*/) override {
+    if (++samples_ == at_sample_) std::raise(signal_);
+  }
+
+ private:
+  int signal_;
+  double at_time_;
+  std::int64_t at_sample_, samples_ = 0;
+};
+
+/// The final checkpoints of two runs hold the same state, engine data and accumulators, bit for
+/// bit (wall times aside).
+void expect_same_final_checkpoint(const fs::path& a_dir, const fs::path& b_dir) {
+  const io::CheckpointData a = io::read_checkpoint((a_dir / "checkpoint.h5").string());
+  const io::CheckpointData b = io::read_checkpoint((b_dir / "checkpoint.h5").string());
+  ASSERT_EQ(a.state.size(), b.state.size());
+  EXPECT_EQ(a.state.time, b.state.time);
+  for (std::size_t i = 0; i < a.state.size(); ++i) {
+    ASSERT_EQ(a.state.x[i], b.state.x[i]) << "particle " << i;  // exact, not approximate
+    ASSERT_EQ(a.state.v[i], b.state.v[i]) << "particle " << i;
+    ASSERT_EQ(a.state.image[i], b.state.image[i]) << "particle " << i;
+    if (!a.state.omega.empty()) {
+      ASSERT_EQ(a.state.omega[i], b.state.omega[i]) << "particle " << i;
+    }
+  }
+  EXPECT_EQ(a.counters.events, b.counters.events);
+  EXPECT_EQ(a.counters.collisions, b.counters.collisions);
+  EXPECT_EQ(a.extra.real, b.extra.real);
+  EXPECT_EQ(a.extra.integer, b.extra.integer);
+  for (const auto& [k, v] : a.accumulators) {
+    if (k == "driver.segments" || k.find("wall_time") != std::string::npos) continue;
+    ASSERT_TRUE(b.accumulators.count(k)) << k;
+    EXPECT_EQ(v, b.accumulators.at(k)) << k;
+  }
+}
+
+/// Runs `scene` straight (a), and interrupted by `interrupter` then resumed (b), and compares.
+template <class Interrupt>
+void check_interrupt_and_resume(const core::Scene& scene, const std::string& name,
+                                Interrupt&& interrupter) {
+  const fs::path dir = fs::temp_directory_path() / ("granular_interrupt_" + name);
+  fs::remove_all(dir);
+  compare::install_interrupt_handler();
+  compare::RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = (dir / "a").string();
+  ASSERT_FALSE(compare::run_scene(scene, opt).interrupted);
+  opt.out_dir = (dir / "b").string();
+  const bool interrupted = interrupter(opt);
+  core::clear_interrupt();
+  ASSERT_TRUE(interrupted) << "the run was not interrupted";
+  opt.resume_from = (dir / "b" / "checkpoint.h5").string();
+  opt.observers.clear();
+  ASSERT_FALSE(compare::run_scene(scene, opt).interrupted);
+  expect_same_final_checkpoint(dir / "a", dir / "b");
+  // The resumed segment has a trajectory file of its own; the first is kept.
+  EXPECT_TRUE(fs::exists(dir / "b" / "trajectory.h5"));
+  EXPECT_TRUE(fs::exists(dir / "b" / "trajectory_part2.h5"));
+  fs::remove_all(dir);
+}
+
+struct SignalCase {
+  int signal;
+  const char* name;
+};
+
+class InterruptedRun : public ::testing::TestWithParam<SignalCase> {};
+
+TEST_P(InterruptedRun, EdmdResumesBitForBitBetweenSamples) {
+  core::Scene scene = restart_scene(20.0);
+  scene.output.sample_interval = 0.5;  // dt* = 1: thousands of events per sample
+  // A signal at t* = 7.3 falls between two samples: the engine stops at its next poll (every
+  // 1024 events, about 0.2 t* here), before the sample at t* = 8.
+  check_interrupt_and_resume(scene, std::string("edmd_mid_") + GetParam().name,
+                             [&](compare::RunOptions& opt) {
+                               RaiseAt raise(GetParam().signal, 7.3, -1);
+                               opt.observers = {&raise};
+                               const bool r = compare::run_scene(scene, opt).interrupted;
+                               // The checkpoint lies between two samples (dt* = 1).
+                               const double t = io::read_checkpoint(opt.out_dir + "/checkpoint.h5")
+                                                    .state.time;
+                               EXPECT_GT(std::abs(t - std::round(t)), 1e-6) << t;
+                               return r;
+                             });
+}
+
+TEST_P(InterruptedRun, EdmdResumesBitForBitAtASample) {
+  const core::Scene scene = restart_scene(4.0);
+  check_interrupt_and_resume(scene, std::string("edmd_sample_") + GetParam().name,
+                             [&](compare::RunOptions& opt) {
+                               RaiseAt raise(GetParam().signal, -1.0, 17);
+                               opt.observers = {&raise};
+                               return compare::run_scene(scene, opt).interrupted;
+                             });
+}
+
+TEST_P(InterruptedRun, DemVerletResumesBitForBit) {
+  const core::Scene scene = dem_restart_scene(0.4, "verlet");
+  check_interrupt_and_resume(scene, std::string("dem_verlet_") + GetParam().name,
+                             [&](compare::RunOptions& opt) {
+                               RaiseAt raise(GetParam().signal, -1.0, 3);
+                               opt.observers = {&raise};
+                               return compare::run_scene(scene, opt).interrupted;
+                             });
+}
+
+TEST_P(InterruptedRun, DemDormandPrinceResumesBitForBit) {
+  const core::Scene scene = dem_restart_scene(0.2, "dopri5");
+  check_interrupt_and_resume(scene, std::string("dem_dopri_") + GetParam().name,
+                             [&](compare::RunOptions& opt) {
+                               RaiseAt raise(GetParam().signal, -1.0, 2);
+                               opt.observers = {&raise};
+                               return compare::run_scene(scene, opt).interrupted;
+                             });
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, InterruptedRun,
+                         ::testing::Values(SignalCase{SIGINT, "sigint"},
+                                           SignalCase{SIGTERM, "sigterm"}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+/// A signal from another thread at an arbitrary moment (wherever it lands, mid-sample or at a
+/// sample, the continuation is exact).
+/// Tells another thread that the run loop has started (its first sample).
+class Started final : public core::Observer {
+ public:
+  void on_sample(const core::Sample& /*s*/) override { started.store(true); }
+  std::atomic<bool> started{false};
+};
+
+TEST(InterruptedRun, AsynchronousSignalAnywhere) {
+  for (const bool dem : {false, true}) {
+    const core::Scene scene = dem ? dem_restart_scene(0.4, "verlet") : restart_scene(40.0);
+    check_interrupt_and_resume(scene, dem ? "async_dem" : "async_edmd",
+                               [&](compare::RunOptions& opt) {
+                                 Started started;
+                                 opt.observers = {&started};
+                                 std::thread t([&] {
+                                   while (!started.started.load())
+                                     std::this_thread::sleep_for(std::chrono::milliseconds(1));
+                                   std::this_thread::sleep_for(std::chrono::milliseconds(30));
+                                   std::raise(SIGTERM);
+                                 });
+                                 const bool r = compare::run_scene(scene, opt).interrupted;
+                                 t.join();
+                                 return r;
+                               });
+  }
+}
+
+/// Checkpoints do not perturb the run: with and without periodic checkpoints, the same final
+/// state (a checkpoint is written, never re-synchronised).
+TEST(Restart, CheckpointCadenceDoesNotChangeTheTrajectory) {
+  const fs::path dir = fs::temp_directory_path() / "granular_restart_cadence";
+  fs::remove_all(dir);
+  compare::RunOptions opt;
+  opt.quiet = true;
+  core::Scene s = restart_scene(4.0);
+  opt.out_dir = (dir / "a").string();
+  compare::run_scene(s, opt);
+  s.output.checkpoint_interval = 0.0;
+  opt.out_dir = (dir / "b").string();
+  compare::run_scene(s, opt);
+  const io::CheckpointData a = io::read_checkpoint((dir / "a" / "checkpoint.h5").string());
+  const io::CheckpointData b = io::read_checkpoint((dir / "b" / "checkpoint.h5").string());
+  for (std::size_t i = 0; i < a.state.size(); ++i) ASSERT_EQ(a.state.x[i], b.state.x[i]) << i;
+  fs::remove_all(dir);
+}
+
+// ---- what a resume may and may not do --------------------------------------------------------
+
+TEST(Resume, RefusesKeysThatFixThePhysics) {
+  EXPECT_NO_THROW(compare::check_resume_overrides(
+      {{"run.duration_strain", "800"}, {"output.sample_interval_strain", "0.5"}}));
+  for (const char* key : {"particles.count", "particles.diameter", "boundary.shear_rate", "seed",
+                          "collision.e0"}) {
+    try {
+      compare::check_resume_overrides({{key, "1"}});
+      ADD_FAILURE() << key << " was accepted";
+    } catch (const core::SceneError& e) {
+      EXPECT_EQ(e.key(), key);
+      EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Resume, RefusesARunThatEndsBeforeTheCheckpoint) {
+  const fs::path dir = fs::temp_directory_path() / "granular_resume_short";
+  fs::remove_all(dir);
+  compare::RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = (dir / "a").string();
+  compare::run_scene(restart_scene(2.0), opt);
+  opt.resume_from = (dir / "a" / "checkpoint.h5").string();
+  try {
+    compare::run_scene(restart_scene(1.0), opt);
+    ADD_FAILURE() << "a run ending at strain 1 resumed a checkpoint at strain 2";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint"), std::string::npos) << e.what();
+  }
+  // Nothing was touched: still one trajectory, the old checkpoint.
+  EXPECT_FALSE(fs::exists(dir / "a" / "trajectory_part2.h5"));
+  fs::remove_all(dir);
+}
+
+TEST(Resume, SegmentsAreNumberedAndCountersCoverTheWholeRun) {
+  const fs::path dir = fs::temp_directory_path() / "granular_resume_segments";
+  fs::remove_all(dir);
+  compare::RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = (dir / "a").string();
+  compare::run_scene(restart_scene(4.0), opt);
+  const auto whole = nlohmann::json::parse(std::ifstream(dir / "a" / "summary.json"));
+  opt.out_dir = (dir / "b").string();
+  compare::run_scene(restart_scene(2.0), opt);
+  opt.resume_from = (dir / "b" / "checkpoint.h5").string();
+  compare::run_scene(restart_scene(3.0), opt);
+  compare::run_scene(restart_scene(4.0), opt);
+  for (const char* f : {"trajectory.h5", "trajectory_part2.h5", "trajectory_part3.h5"})
+    EXPECT_TRUE(fs::exists(dir / "b" / f)) << f;
+  const auto last = nlohmann::json::parse(std::ifstream(dir / "b" / "summary.json"));
+  EXPECT_EQ(last["segments"], 3);
+  EXPECT_EQ(last["events"], whole["events"]);
+  EXPECT_EQ(last["collisions"], whole["collisions"]);
+  EXPECT_EQ(last["T_star"], whole["T_star"]);
+  EXPECT_LT(last["segment_events"].get<double>(), last["events"].get<double>());
+  EXPECT_GT(last["wall_time_s"].get<double>(), last["segment_wall_time_s"].get<double>());
+  fs::remove_all(dir);
+}
+
+TEST(OutputDirectory, RefusesANonEmptyDirectoryUnlessForced) {
+  const fs::path dir = fs::temp_directory_path() / "granular_out_nonempty";
+  fs::remove_all(dir);
+  compare::RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = dir.string();
+  compare::run_scene(restart_scene(0.5), opt);
+  const auto before = fs::last_write_time(dir / "summary.json");
+  try {
+    compare::run_scene(restart_scene(0.5), opt);
+    ADD_FAILURE() << "a second run into the same directory was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(fs::last_write_time(dir / "summary.json"), before);
+  opt.force = true;
+  EXPECT_NO_THROW(compare::run_scene(restart_scene(0.5), opt));
+  // A stale temporary file of a killed run is removed, and does not count as content.
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "checkpoint.h5.tmp") << "partial";
+  opt.force = false;
+  EXPECT_NO_THROW(compare::run_scene(restart_scene(0.5), opt));
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.h5.tmp"));
+  fs::remove_all(dir);
+}
+
+TEST(Memory, RefusesASceneThatCannotFit) {
+  core::Scene s = restart_scene(1.0);
+  s.particles.count = 100'000'000'000;
+  EXPECT_GT(compare::estimate_run_memory(s), compare::available_memory());
+  try {
+    compare::run_scene(s, compare::RunOptions{});
+    ADD_FAILURE() << "1e11 particles were accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("GiB"), std::string::npos) << e.what();
+  }
+  // The estimate is an upper bound of what an engine really holds (N = 500).
+  const core::Scene small = restart_scene(1.0);
+  const auto engine = compare::make_engine(small);
+  EXPECT_GT(compare::estimate_run_memory(small), engine->memory_bytes());
 }
 
 }  // namespace
