@@ -1,5 +1,6 @@
 #include "sim/core/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -13,6 +14,20 @@ namespace {
 
 void require(bool ok, const std::string& key, double value, const std::string& allowed) {
   require_scene(ok, key, value, allowed);
+}
+
+/// "[lo, hi] unit" for messages.
+std::string range_text(double lo, double hi, const std::string& unit = "", char open = '[') {
+  const std::string u = unit.empty() ? "" : " " + unit;
+  return std::string(1, open) + format_value(lo) + u + ", " + format_value(hi) + u + "]";
+}
+
+/// Throws unless lo <= v <= hi (NaN fails); the message gives the range in `unit`.
+void require_range(double v, double lo, double hi, const std::string& key,
+                   const std::string& unit = "", const std::string& note = "") {
+  if (v >= lo && v <= hi) return;
+  throw SceneError(key, format_value(v) + (unit.empty() ? "" : " " + unit),
+                   "allowed range " + range_text(lo, hi, unit) + (note.empty() ? "" : " " + note));
 }
 
 }  // namespace
@@ -46,23 +61,55 @@ UnitSystem reduced_units(const Scene& scene) {
 }
 
 void validate(const Scene& s) {
+  namespace L = limits;
   require(s.version == kSceneSchemaVersion, "version", s.version,
           "only schema version " + std::to_string(kSceneSchemaVersion) + " is supported");
   const auto& p = s.particles;
   require(p.count >= 2, "particles.count", static_cast<double>(p.count), "must be an integer >= 2");
   require(p.count <= 100'000'000, "particles.count", static_cast<double>(p.count), "must be <= 1e8");
-  require(p.diameter > 0.0 && std::isfinite(p.diameter), "particles.diameter", p.diameter,
-          "must be > 0");
+  require_range(p.diameter, L::kMinDiameter, L::kMaxDiameter, "particles.diameter", "m");
+  // The mass is checked through the density it implies (equal for either spelling).
+  require_range(p.density, L::kMinDensity, L::kMaxDensity, "particles.density", "kg/m^3");
   require(p.mass > 0.0 && std::isfinite(p.mass), "particles.mass", p.mass,
           "must be > 0 (give particles.density or particles.mass)");
   require(p.kappa > 0.0 && p.kappa <= 2.0 / 3.0, "particles.kappa", p.kappa,
           "allowed range (0, 2/3] (2/5 uniform sphere, 2/3 thin shell)");
-  require(p.solid_fraction > 0.0 && p.solid_fraction < kPi / std::sqrt(18.0),
-          "particles.solid_fraction", p.solid_fraction, "allowed range (0, 0.7405)");
+  require(p.solid_fraction >= L::kMinSolidFraction && p.solid_fraction < kPi / std::sqrt(18.0),
+          "particles.solid_fraction", p.solid_fraction,
+          "allowed range [" + format_value(L::kMinSolidFraction) + ", 0.7405)");
   for (int d = 0; d < 3; ++d)
-    require(p.box_aspect[d] > 0.0, "particles.box_aspect", p.box_aspect[d], "entries must be > 0");
+    require(p.box_aspect[d] > 0.0 && std::isfinite(p.box_aspect[d]), "particles.box_aspect",
+            p.box_aspect[d], "entries must be finite and > 0");
+  const double aspect_ratio = std::max({p.box_aspect[0], p.box_aspect[1], p.box_aspect[2]}) /
+                              std::min({p.box_aspect[0], p.box_aspect[1], p.box_aspect[2]});
+  require(aspect_ratio <= L::kMaxBoxAspectRatio, "particles.box_aspect", aspect_ratio,
+          "largest / smallest entry must be <= " + format_value(L::kMaxBoxAspectRatio));
   require(!p.species.empty() && p.species.size() <= 255, "particles.species",
           static_cast<double>(p.species.size()), "needs 1..255 labels");
+
+  if (const auto* le = std::get_if<LeesEdwards>(&s.boundary)) {
+    require(le->shear_rate > 0.0 && std::isfinite(le->shear_rate), "boundary.shear_rate",
+            le->shear_rate, "must be > 0 1/s for Lees-Edwards");
+    require_range(le->shear_rate, L::kMinShearRate, L::kMaxShearRate, "boundary.shear_rate", "1/s");
+  }
+  const auto& init = s.initial;
+  if (init.temperature != 0.0 || init.velocity == VelocityInit::kMaxwell) {
+    require(init.temperature > 0.0 && init.temperature <= L::kMaxTemperature,
+            "initial.temperature", init.temperature,
+            "allowed range (0, " + format_value(L::kMaxTemperature) +
+                "] m^2/s^2 (needed for Maxwellian velocities)");
+  }
+  // Time units from here on: 1/gamma_dot, or sigma/sqrt(theta) (both checked above).
+  const double tu = reduced_units(s).time;
+  auto require_time = [&](double v, double lo_units, const std::string& key,
+                          const std::string& note = "") {
+    std::string units = "(";
+    units += format_value(L::kMaxRunLength);
+    units += " time units";
+    units += note;
+    units += ")";
+    require_range(v, lo_units * tu, L::kMaxRunLength * tu, key, "s", units);
+  };
 
   std::visit(
       [&](const auto& r) {
@@ -72,34 +119,32 @@ void validate(const Scene& s) {
         } else {
           require(r.e0 >= 0.0 && r.e0 <= 1.0, "collision.e0", r.e0, "allowed range [0, 1]");
           require(r.v0 > 0.0, "collision.V0", r.v0, "must be > 0 (omit V0 for constant e)");
+          require_range(r.v0, L::kMinSpeed, L::kMaxSpeed, "collision.V0", "m/s");
         }
       },
       s.restitution);
   if (const auto* rw = std::get_if<RoughWalton>(&s.tangential)) {
-    require(rw->mu >= 0.0, "collision.mu", rw->mu, "must be >= 0");
+    require(rw->mu >= 0.0 && rw->mu <= L::kMaxFriction, "collision.mu", rw->mu,
+            "allowed range [0, " + format_value(L::kMaxFriction) + "]");
     require(rw->beta0 >= -1.0 && rw->beta0 <= 1.0, "collision.beta0", rw->beta0,
             "allowed range [-1, 1]");
   }
-  require(s.collapse.tc >= 0.0, "collision.tc", s.collapse.tc, "must be >= 0 s");
+  require_range(s.collapse.tc, 0.0, L::kMaxCollapseWindow * tu, "collision.tc", "s",
+                "(0 = off; at most one time unit)");
 
-  if (const auto* le = std::get_if<LeesEdwards>(&s.boundary)) {
-    require(le->shear_rate > 0.0 && std::isfinite(le->shear_rate), "boundary.shear_rate",
-            le->shear_rate, "must be > 0 1/s for Lees-Edwards");
-  }
   if (const auto* g = std::get_if<UniformGravity>(&s.body_force)) {
     // In a periodic image stack nothing holds particles up: gravity needs walls (not yet).
     require(g->g.norm() == 0.0, "gravity", g->g.norm(),
             "gravity needs bounding walls, which this version does not provide");
   }
 
-  const auto& init = s.initial;
   if (init.placement == Placement::kFccMelt) {
     const double phi_max = fcc_layout(p.count, p.box_aspect).max_solid_fraction;
     require(p.solid_fraction <= phi_max, "particles.solid_fraction", p.solid_fraction,
             "the FCC-melt initial state reaches at most " + format_value(phi_max) +
                 " for this N and box aspect");
-    require(init.melt_collisions_per_particle >= 0.0, "initial.melt_collisions_per_particle",
-            init.melt_collisions_per_particle, "must be >= 0");
+    require_range(init.melt_collisions_per_particle, 0.0, L::kMaxMeltCollisions,
+                  "initial.melt_collisions_per_particle");
   } else {
     require(p.solid_fraction <= 0.30, "particles.solid_fraction", p.solid_fraction,
             "random sequential addition reaches at most 0.30 here; use initial.placement = "
@@ -108,28 +153,36 @@ void validate(const Scene& s) {
   if (init.velocity == VelocityInit::kPaperShear) {
     require(s.shear_rate() > 0.0, "initial.velocity", 0.0,
             "\"paper_shear\" needs a Lees-Edwards shear rate; use \"maxwell\" with a temperature");
-    require(init.noise >= 0.0, "initial.noise", init.noise, "must be >= 0");
-  } else {
-    require(init.temperature > 0.0, "initial.temperature", init.temperature,
-            "must be > 0 m^2/s^2 for Maxwellian velocities");
+    require_range(init.noise, 0.0, L::kMaxNoise, "initial.noise");
   }
 
   const auto& r = s.run;
-  require(r.duration >= 0.0, "run.duration", r.duration, "must be >= 0 s");
-  require(r.equilibration >= 0.0, "run.equilibration", r.equilibration, "must be >= 0 s");
+  require_time(r.duration, 0.0, "run.duration", "; 0 = no duration rule");
+  require_time(r.equilibration, 0.0, "run.equilibration");
   require(r.max_events >= 0, "run.max_events", static_cast<double>(r.max_events), "must be >= 0");
-  require(r.collisions_per_particle >= 0.0, "run.collisions_per_particle",
-          r.collisions_per_particle, "must be >= 0");
+  require_range(r.collisions_per_particle, 0.0, L::kMaxCollisionsPerParticle,
+                "run.collisions_per_particle", "", "(0 = no such rule)");
   require(r.duration > 0.0 || r.max_events > 0 || r.collisions_per_particle > 0.0, "run.duration",
           r.duration,
           "give run.duration (or run.duration_strain), run.max_events or "
           "run.collisions_per_particle");
   const auto& o = s.output;
-  require(o.sample_interval >= 0.0, "output.sample_interval", o.sample_interval, "must be >= 0 s");
-  require(o.snapshot_interval >= 0.0, "output.snapshot_interval", o.snapshot_interval,
-          "must be >= 0 s");
-  require(o.checkpoint_interval >= 0.0, "output.checkpoint_interval", o.checkpoint_interval,
-          "must be >= 0 s");
+  if (o.sample_interval != 0.0) {
+    require_time(o.sample_interval, L::kMinSampleInterval, "output.sample_interval",
+                 "; 0 = automatic");
+    if (r.duration > 0.0) {
+      require(o.sample_interval <= r.duration * (1.0 + 1e-12), "output.sample_interval", o.sample_interval,
+              "must be <= run.duration = " + format_value(r.duration) +
+                  " s, or no production sample is taken");
+      require((r.duration + r.equilibration) / o.sample_interval <= L::kMaxSamples,
+              "output.sample_interval", o.sample_interval,
+              "gives more than " + format_value(L::kMaxSamples) + " samples for this run");
+    }
+  }
+  require_time(o.snapshot_interval, 0.0, "output.snapshot_interval", "; 0 = final frame only");
+  require_time(o.checkpoint_interval, 0.0, "output.checkpoint_interval", "; 0 = final only");
+  require_range(o.progress_interval_s, 0.0, L::kMaxProgressInterval, "output.progress_interval",
+                "s");
   require(o.block_count >= 2 && o.block_count <= 10000, "output.blocks", o.block_count,
           "allowed range [2, 10000]");
 }

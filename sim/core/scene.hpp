@@ -146,6 +146,58 @@ struct Scene {
   [[nodiscard]] Vec3 box_lengths() const;
 };
 
+/// Allowed ranges of the scene inputs that have no natural bound, shared by the scene-file
+/// reader (which checks the *_strain spellings) and validate(). Each bound is generous for
+/// granular matter but finite, so that no value can make a run silently wrong or endless.
+namespace limits {
+/// Grain diameter [m]: colloids to boulders.
+inline constexpr double kMinDiameter = 1e-9;
+inline constexpr double kMaxDiameter = 1e3;
+/// Material density [kg/m^3]: aerogels to beyond osmium.
+inline constexpr double kMinDensity = 1e-3;
+inline constexpr double kMaxDensity = 1e6;
+/// Solid fraction: below 1e-4 the box edge exceeds ~20 sigma N^(1/3) and the cell lists of the
+/// engines become mostly empty memory without changing the (free-molecular) physics.
+inline constexpr double kMinSolidFraction = 1e-4;
+/// Largest ratio of two box_aspect entries (a box 1000 cells long in one direction is a
+/// quasi one-dimensional system the engines' cell grids are not built for).
+inline constexpr double kMaxBoxAspectRatio = 1e3;
+/// Shear rate [1/s]: granular flows reach O(1e3) 1/s; beyond 1e6 the reduced time unit would be
+/// below a microsecond and the DEM contact times, in that unit, out of any resolvable range.
+inline constexpr double kMinShearRate = 1e-6;
+inline constexpr double kMaxShearRate = 1e6;
+/// Reference speed V0 of the impact-velocity restitution law [m/s].
+inline constexpr double kMinSpeed = 1e-6;
+inline constexpr double kMaxSpeed = 1e4;
+/// Rough-sphere friction coefficient: measured values are below ~1.5; beyond 10 the Walton rule
+/// is at its sticking limit beta0 for every impact angle that matters.
+inline constexpr double kMaxFriction = 10.0;
+/// TC-model window in time units (1/gamma_dot, or sigma/sqrt(theta) unsheared): a window as
+/// long as the time unit would make nearly every collision elastic.
+inline constexpr double kMaxCollapseWindow = 1.0;
+/// Initial noise, a fraction of gamma_dot Lz / 2: the paper uses 0.08. At 10 the random part is
+/// ten times the whole shear velocity difference; far beyond it the initial temperature is so
+/// large that cooling it down costs more collisions than the run itself.
+inline constexpr double kMaxNoise = 10.0;
+/// Elastic melt stage [collisions per particle]: the lattice is disordered after ~10; 1e4 keeps
+/// the stage below the cost of a long production run.
+inline constexpr double kMaxMeltCollisions = 1e4;
+/// Initial temperature theta [m^2/s^2]: thermal speeds up to 1e4 m/s.
+inline constexpr double kMaxTemperature = 1e8;
+/// Any run length or output interval, in time units (1/gamma_dot, or sigma/sqrt(theta)): the
+/// paper's runs are O(100) strain units; 1e6 also bounds the default sampling (every 0.1 time
+/// units) to 1e7 samples held in memory.
+inline constexpr double kMaxRunLength = 1e6;
+/// Smallest nonzero sample interval, in time units, and most samples a run may request: far
+/// below one collision time per sample, and the sample series are held in memory.
+inline constexpr double kMinSampleInterval = 1e-6;
+inline constexpr double kMaxSamples = 1e7;
+/// Production stop by collisions per particle: 1e7 is far beyond any converged average.
+inline constexpr double kMaxCollisionsPerParticle = 1e7;
+/// Wall-clock seconds between progress lines.
+inline constexpr double kMaxProgressInterval = 1e6;
+}  // namespace limits
+
 /// Throws granular::core::SceneError naming the key, value and allowed range on the first
 /// violated constraint; returns normally for a valid scene.
 void validate(const Scene& scene);

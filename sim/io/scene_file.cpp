@@ -75,6 +75,15 @@ class Section {
     if (auto v = n->value_exact<std::int64_t>()) return *v;
     throw SceneError(key(k), describe(*n), "must be an integer");
   }
+  /// An integer in [lo, hi], checked before any narrowing (4294967298 is not 2).
+  std::int64_t integer(const std::string& k, std::int64_t fallback, std::int64_t lo,
+                       std::int64_t hi) {
+    const std::int64_t v = integer(k, fallback);
+    if (v < lo || v > hi)
+      throw SceneError(key(k), std::to_string(v),
+                       "allowed range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+  }
   std::string string(const std::string& k, const std::string& fallback,
                      const std::vector<std::string>& allowed = {}) {
     const toml::node* n = get(k);
@@ -180,11 +189,12 @@ void apply_override(toml::table& root, const Override& ov) {
 core::Scene convert(const toml::table& root) {
   core::Scene s;
   Section top(&root, "");
-  s.version = static_cast<int>(top.integer("version", -1));
-  if (s.version != core::kSceneSchemaVersion)
-    throw SceneError("version", std::to_string(s.version),
+  const std::int64_t version = top.integer("version", -1);
+  if (version != core::kSceneSchemaVersion)
+    throw SceneError("version", std::to_string(version),
                      "scene files must start with version = " +
                          std::to_string(core::kSceneSchemaVersion));
+  s.version = core::kSceneSchemaVersion;
   s.name = top.string("name", "");
   const std::string engine = top.string("engine", "edmd", {"edmd", "dem"});
   s.engine = engine == "dem" ? core::EngineKind::kDem : core::EngineKind::kEdmd;
@@ -240,13 +250,26 @@ core::Scene convert(const toml::table& root) {
   Section b = top.sub("boundary");
   const std::string btype = b.string("type", "lees_edwards", {"lees_edwards", "periodic"});
   if (btype == "lees_edwards") {
-    s.boundary = core::LeesEdwards{b.quantity("shear_rate", "rate", 0.0)};
+    // Checked here, not only in core::validate: every *_strain key below is converted with it,
+    // and a missing or bad shear rate must be reported as such, not as a bad duration.
+    if (!b.has("shear_rate"))
+      throw SceneError(b.key("shear_rate"), "(missing)",
+                       "is required for Lees-Edwards boundaries, e.g. \"2 1/s\"");
+    const double rate = b.quantity("shear_rate", "rate", 0.0);
+    if (!(rate >= core::limits::kMinShearRate && rate <= core::limits::kMaxShearRate))
+      throw SceneError(b.key("shear_rate"), core::format_value(rate) + " 1/s",
+                       "allowed range [" + core::format_value(core::limits::kMinShearRate) +
+                           " 1/s, " + core::format_value(core::limits::kMaxShearRate) +
+                           " 1/s] for Lees-Edwards");
+    s.boundary = core::LeesEdwards{rate};
   } else {
     s.boundary = core::Periodic{};
   }
   b.finish();
   const double gamma_dot = s.shear_rate();
-  // Dimensionless strain t* = gamma_dot t is accepted wherever a duration is.
+  // Dimensionless strain t* = gamma_dot t is accepted wherever a duration is. A strain value is
+  // range-checked here, under the key as written; core::validate checks the seconds.
+  std::map<std::string, double> strain_given;  // "<section>.<key>" -> strain, for the strain spelling
   auto duration = [&](Section& sec, const std::string& k) -> double {
     const std::string ks = k + "_strain";
     if (sec.has(k) && sec.has(ks))
@@ -254,7 +277,13 @@ core::Scene convert(const toml::table& root) {
     if (sec.has(ks)) {
       const double strain = sec.number(ks, 0.0);
       if (gamma_dot <= 0.0 && strain != 0.0)
-        throw SceneError(sec.key(ks), std::to_string(strain), "needs a Lees-Edwards shear rate");
+        throw SceneError(sec.key(ks), core::format_value(strain),
+                         "needs a Lees-Edwards shear rate");
+      if (!(strain >= 0.0 && strain <= core::limits::kMaxRunLength))
+        throw SceneError(sec.key(ks), core::format_value(strain),
+                         "allowed range [0, " + core::format_value(core::limits::kMaxRunLength) +
+                             "] strain units");
+      strain_given[sec.key(k)] = strain;
       return gamma_dot > 0.0 ? strain / gamma_dot : 0.0;
     }
     return sec.quantity(k, "time", 0.0);
@@ -289,8 +318,30 @@ core::Scene convert(const toml::table& root) {
   s.output.snapshot_interval = duration(o, "snapshot_interval");
   s.output.checkpoint_interval = duration(o, "checkpoint_interval");
   s.output.progress_interval_s = o.quantity("progress_interval", "time", 2.0);
-  s.output.block_count = static_cast<int>(o.integer("blocks", 20));
+  s.output.block_count = static_cast<int>(o.integer("blocks", 20, 2, 10000));
   o.finish();
+  // The sample interval against the run, under the strain key when it was written so
+  // (core::validate repeats these checks in seconds).
+  if (const auto it = strain_given.find("output.sample_interval");
+      it != strain_given.end() && it->second != 0.0) {
+    const double strain = it->second;
+    const std::string key = "output.sample_interval_strain";
+    if (strain < core::limits::kMinSampleInterval)
+      throw SceneError(key, core::format_value(strain),
+                       "allowed range [" + core::format_value(core::limits::kMinSampleInterval) +
+                           ", " + core::format_value(core::limits::kMaxRunLength) +
+                           "] strain units (0 = automatic)");
+    const double duration_strain = s.run.duration * gamma_dot;
+    if (s.run.duration > 0.0 && strain > duration_strain * (1.0 + 1e-12))
+      throw SceneError(key, core::format_value(strain),
+                       "must be <= the run's duration (" + core::format_value(duration_strain) +
+                           " strain units), or no production sample is taken");
+    if (s.run.duration > 0.0 &&
+        (s.run.duration + s.run.equilibration) * gamma_dot / strain > core::limits::kMaxSamples)
+      throw SceneError(key, core::format_value(strain),
+                       "gives more than " + core::format_value(core::limits::kMaxSamples) +
+                           " samples for this run");
+  }
 
   // [dem]
   Section d = top.sub("dem");
@@ -317,7 +368,7 @@ core::Scene convert(const toml::table& root) {
   dp.atol = d.number("atol", dp.atol);
   dp.skin = d.number("skin", dp.skin);
   dp.max_overlap = d.number("max_overlap", dp.max_overlap);
-  dp.threads = static_cast<int>(d.integer("threads", dp.threads));
+  dp.threads = static_cast<int>(d.integer("threads", dp.threads, 1, 1024));
   d.finish();
 
   top.finish();
@@ -331,7 +382,8 @@ double parse_quantity(const std::string& key, const std::string& text, const std
   std::istringstream in(text);
   double value = 0.0;
   std::string unit, rest;
-  if (!(in >> value)) throw SceneError(key, '"' + text + '"', "expected \"<number> <unit>\"");
+  if (!(in >> value))
+    throw SceneError(key, '"' + text + '"', "expected \"<number> <unit>\" with a finite number");
   in >> unit;
   in >> rest;
   std::string units;

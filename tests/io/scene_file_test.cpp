@@ -73,6 +73,83 @@ TEST(SceneFile, BadInputNamesKeyValueAndRange) {
   expect_scene_error({{"version", "2"}}, "version", "version = 1");
 }
 
+TEST(SceneFile, NonFiniteAndOverflowingValuesNameKeyAndRange) {
+  // Each of these used to pass validation and give a wrong result, wrap around or never end.
+  expect_scene_error({{"initial.noise", "inf"}}, "initial.noise", "allowed range [0, 10]");
+  expect_scene_error({{"initial.noise", "1e9"}}, "initial.noise", "allowed range [0, 10]");
+  expect_scene_error({{"initial.noise", "nan"}}, "initial.noise", "allowed range");
+  expect_scene_error({{"initial.melt_collisions_per_particle", "inf"}},
+                     "initial.melt_collisions_per_particle", "allowed range [0, 10000]");
+  expect_scene_error({{"initial.melt_collisions_per_particle", "1e9"}},
+                     "initial.melt_collisions_per_particle", "allowed range [0, 10000]");
+  expect_scene_error({{"output.sample_interval_strain", "inf"}}, "output.sample_interval_strain",
+                     "allowed range");
+  expect_scene_error({{"output.sample_interval_strain", "1e-300"}},
+                     "output.sample_interval_strain", "allowed range");
+  expect_scene_error({{"output.sample_interval_strain", "200"}}, "output.sample_interval_strain",
+                     "no production sample");
+  expect_scene_error({{"output.snapshot_interval_strain", "inf"}},
+                     "output.snapshot_interval_strain", "allowed range");
+  expect_scene_error({{"output.blocks", "4294967298"}}, "output.blocks", "allowed range [2, 10000]");
+  expect_scene_error({{"version", "4294967297"}}, "version", "version = 1");
+  expect_scene_error({{"run.duration_strain", "inf"}}, "run.duration_strain", "allowed range");
+  expect_scene_error({{"run.equilibration_strain", "inf"}}, "run.equilibration_strain",
+                     "allowed range");
+  expect_scene_error({{"run.duration_strain", "nan"}}, "run.duration_strain", "allowed range");
+  expect_scene_error({{"run.collisions_per_particle", "inf"}}, "run.collisions_per_particle",
+                     "allowed range");
+  // Dimensional strings: inf, nan and overflow are not numbers; 1e300 s is out of range.
+  expect_scene_error({{"particles.diameter", "\"inf mm\""}}, "particles.diameter", "finite");
+  expect_scene_error({{"particles.diameter", "\"nan mm\""}}, "particles.diameter", "finite");
+  expect_scene_error({{"collision.V0", "\"1e400 m/s\""}}, "collision.V0", "finite");
+  expect_scene_error({{"collision.tc", "\"1e300 s\""}}, "collision.tc", "allowed range");
+  expect_scene_error({{"output.progress_interval", "\"1e300 s\""}}, "output.progress_interval",
+                     "allowed range");
+  expect_scene_error({{"particles.solid_fraction", "1e-300"}}, "particles.solid_fraction",
+                     "allowed range");
+  expect_scene_error({{"particles.box_aspect", "[1, 1, inf]"}}, "particles.box_aspect", "finite");
+  expect_scene_error({{"particles.kappa", "nan"}}, "particles.kappa", "allowed range");
+  expect_scene_error({{"dem.threads", "4294967297"}}, "dem.threads", "allowed range [1, 1024]");
+  // A duration in seconds is bounded in time units (1/shear_rate = 0.5 s here).
+  core::Scene ok = io::parse_scene(default_scene_text(), {{"run.duration_strain", "1e6"}});
+  EXPECT_DOUBLE_EQ(ok.run.duration, 5e5);
+  expect_scene_error({{"run.duration_strain", "1.1e6"}}, "run.duration_strain", "allowed range");
+}
+
+TEST(SceneFile, ErrorsNameTheRootCauseKey) {
+  // A missing or negative shear rate is the boundary's fault, not the *_strain durations'.
+  std::string text = default_scene_text();
+  const auto at = text.find("shear_rate = \"2 1/s\"");
+  ASSERT_NE(at, std::string::npos);
+  text.erase(at, text.find('\n', at) - at);
+  try {
+    io::parse_scene(text);
+    FAIL() << "no error without a shear rate";
+  } catch (const core::SceneError& e) {
+    EXPECT_EQ(e.key(), "boundary.shear_rate") << e.what();
+    EXPECT_NE(std::string(e.what()).find("required"), std::string::npos) << e.what();
+  }
+  expect_scene_error({{"boundary.shear_rate", "\"-2 1/s\""}}, "boundary.shear_rate",
+                     "allowed range");
+  expect_scene_error({{"boundary.shear_rate", "0"}}, "boundary.shear_rate", "allowed range");
+  // An absurd diameter is the diameter's fault, not the mass's (which derives from it).
+  expect_scene_error({{"particles.diameter", "\"1e-30 mm\""}}, "particles.diameter",
+                     "allowed range [1e-09 m, 1000 m]");
+  expect_scene_error({{"particles.diameter", "\"1e30 m\""}}, "particles.diameter",
+                     "allowed range [1e-09 m, 1000 m]");
+  expect_scene_error({{"particles.density", "\"1e300 kg/m^3\""}}, "particles.density",
+                     "allowed range");
+}
+
+TEST(SceneFile, StoppingRulesOtherThanDurationStayValid) {
+  // run.duration = 0 means "no duration rule" when another rule stops the run.
+  const core::Scene s = io::parse_scene(
+      default_scene_text(), {{"run.duration_strain", "0"}, {"run.collisions_per_particle", "50"}});
+  EXPECT_EQ(s.run.duration, 0.0);
+  EXPECT_EQ(s.run.collisions_per_particle, 50.0);
+  expect_scene_error({{"run.duration_strain", "0"}}, "run.duration", "give run.duration");
+}
+
 TEST(SceneFile, TomlSyntaxErrorsCarryLineNumbers) {
   try {
     io::parse_scene("version = 1\n[particles\ncount = 3\n", {}, "broken.toml");
