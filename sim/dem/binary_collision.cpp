@@ -5,9 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/scene.hpp"
 #include "sim/dem/dopri5.hpp"
 #include "sim/dem/model_params.hpp"
 
@@ -385,20 +387,60 @@ BinaryCollisionResult dispatch_tangential(const BinaryCollisionSetup& s, const R
   throw core::SceneError("dem.tangential_model", "?", "unknown");
 }
 
+/// A collision the integration did not resolve: the result is impossible for the contact law
+/// (energy gained although it dissipates, e > 1) or the contact never ended with only a few
+/// steps inside it. Both mean the time step is too large for the contact time.
+void check_resolved(const BinaryCollisionSetup& s, const BinaryCollisionResult& r, double tc) {
+  const std::string step = "dt = " + core::format_value(r.dt) + " s against a contact time t_c ~ " +
+                           core::format_value(tc) + " s";
+  const bool dissipative = r.impact_damping > 0.0 ||
+                           (s.params.tangential_model != "none" &&
+                            (s.tangential_speed != 0.0 || s.spin != 0.0));
+  // Verlet and Dormand-Prince at dt <= t_c/10 keep the energy of an elastic contact within
+  // ~1e-3; a dissipative one can only lose energy (1e-6 allows for rounding).
+  const double tolerance = dissipative ? 1e-6 : 1e-2;
+  // e > 1 is checked only head-on: in an oblique contact the normal turns, and e alone is no
+  // energy balance.
+  const bool head_on = s.tangential_speed == 0.0 && s.spin == 0.0;
+  const bool gained = r.energy_final > r.energy_initial * (1.0 + tolerance) ||
+                      (dissipative && head_on && r.restitution > 1.0 + tolerance);
+  if (gained)
+    throw core::SimulationError(
+        "binary collision not resolved: e = " + core::format_value(r.restitution) +
+        ", energy " + core::format_value(r.energy_final / r.energy_initial) + " x initial" +
+        (dissipative ? " although the contact law dissipates" : " for an elastic contact law") +
+        "; the time step is too large (" + step + "); use a smaller dt or a larger dt fraction");
+  if (s.stop_time <= 0.0 && !r.separated && r.steps < 20)
+    throw core::SimulationError(
+        "binary collision not resolved: no separation within 50 t_c in " +
+        std::to_string(r.steps) + " steps; the time step is too large (" + step +
+        "); use a smaller dt or a larger dt fraction");
+}
+
 }  // namespace
 
 BinaryCollisionResult simulate_binary_collision(const BinaryCollisionSetup& s) {
-  auto positive = [](bool ok, const char* key, double v) {
-    if (!ok) throw core::SceneError(key, std::to_string(v), "must be > 0");
+  // Finite, physically sensible inputs (the ranges of sim/core/scene.hpp, core::limits).
+  auto in_range = [](double v, double lo, double hi, const char* key, const char* unit) {
+    if (!(v >= lo && v <= hi))
+      throw core::SceneError(key, core::format_value(v) + " " + unit,
+                             "allowed range [" + core::format_value(lo) + " " + unit + ", " +
+                                 core::format_value(hi) + " " + unit + "]");
   };
-  positive(s.diameter > 0.0, "diameter", s.diameter);
-  positive(s.density > 0.0, "density", s.density);
-  positive(s.normal_speed > 0.0, "normal_speed", s.normal_speed);
-  positive(s.kappa > 0.0, "kappa", s.kappa);
+  namespace L = core::limits;
+  in_range(s.diameter, L::kMinDiameter, L::kMaxDiameter, "diameter", "m");
+  in_range(s.density, L::kMinDensity, L::kMaxDensity, "density", "kg/m^3");
+  in_range(s.normal_speed, L::kMinSpeed, L::kMaxSpeed, "normal_speed", "m/s");
+  in_range(s.tangential_speed, -L::kMaxSpeed, L::kMaxSpeed, "tangential_speed", "m/s");
+  // Surface speed sigma |omega| / 2 bounded like the other speeds.
+  const double max_spin = 2.0 * L::kMaxSpeed / s.diameter;
+  in_range(s.spin, -max_spin, max_spin, "spin", "1/s");
+  if (!(s.kappa > 0.0 && s.kappa <= 2.0 / 3.0))
+    throw core::SceneError("kappa", core::format_value(s.kappa), "allowed range (0, 2/3]");
   if (!(s.initial_overlap >= 0.0 && s.initial_overlap < 0.5 * s.diameter))
-    throw core::SceneError("initial_overlap", std::to_string(s.initial_overlap),
+    throw core::SceneError("initial_overlap", core::format_value(s.initial_overlap),
                            "allowed range [0, sigma/2)");
-  positive(s.wall_stiffness_factor > 0.0, "wall_stiffness_factor", s.wall_stiffness_factor);
+  in_range(s.wall_stiffness_factor, 1e-3, 1e3, "wall_stiffness_factor", "");
   const double mass = s.density * core::kPi * s.diameter * s.diameter * s.diameter / 6.0;
   const double t_unit = s.diameter / s.normal_speed;
   core::UnitSystem u;
@@ -410,9 +452,14 @@ BinaryCollisionResult simulate_binary_collision(const BinaryCollisionSetup& s) {
     laws.linear.kn *= s.wall_stiffness_factor;
     laws.hertz.kn *= s.wall_stiffness_factor;
   }
-  if (laws.normal_kind == NormalKind::kLinear)
-    return dispatch_tangential(s, laws, laws.linear, t_unit, mass);
-  return dispatch_tangential(s, laws, laws.hertz, t_unit, mass);
+  const double tc = contact_time_estimate(laws, 1.0, s.wall ? 1.0 : 0.5) * t_unit;
+  // stop_time bounds the run like the 50 t_c of an unbounded one, with room for long studies.
+  in_range(s.stop_time, 0.0, 1e4 * tc, "stop_time", "s");
+  const BinaryCollisionResult r = laws.normal_kind == NormalKind::kLinear
+                                      ? dispatch_tangential(s, laws, laws.linear, t_unit, mass)
+                                      : dispatch_tangential(s, laws, laws.hertz, t_unit, mass);
+  check_resolved(s, r, tc);
+  return r;
 }
 
 }  // namespace granular::dem

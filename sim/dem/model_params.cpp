@@ -39,28 +39,45 @@ void validate_params(const core::DemParams& p) {
   (void)parse_normal(p.normal_model);
   (void)parse_tangential(p.tangential_model);
   (void)parse_integrator(p.integrator);
-  require(p.kn > 0.0 && std::isfinite(p.kn), "kn", p.kn, "must be > 0 kg/s^2");
-  require(p.gamma_n >= 0.0 && std::isfinite(p.gamma_n), "gamma_n", p.gamma_n, "must be >= 0 1/s");
-  require(p.gamma_s >= 0.0 && std::isfinite(p.gamma_s), "gamma_s", p.gamma_s, "must be >= 0 1/s");
-  require(p.hertz_kn > 0.0 && std::isfinite(p.hertz_kn), "hertz_kn", p.hertz_kn,
-          "must be > 0 Pa m^(1/2)");
-  require(std::isfinite(p.hertz_gn_a1), "hertz_gn_a1", p.hertz_gn_a1, "must be finite");
-  require(std::isfinite(p.hertz_gn_a2), "hertz_gn_a2", p.hertz_gn_a2, "must be finite");
+  // Every range below is closed and finite (NaN fails every comparison). The upper bounds of
+  // the stiffnesses and damping rates lie orders of magnitude above hardened steel; the time
+  // scales they imply are checked against the run's time unit in reduce().
+  require(p.kn > 0.0 && p.kn <= 1e15, "kn", p.kn, "allowed range (0, 1e15] kg/s^2");
+  require(p.gamma_n >= 0.0 && p.gamma_n <= 1e12, "gamma_n", p.gamma_n,
+          "allowed range [0, 1e12] 1/s");
+  require(p.gamma_s >= 0.0 && p.gamma_s <= 1e12, "gamma_s", p.gamma_s,
+          "allowed range [0, 1e12] 1/s");
+  require(p.hertz_kn > 0.0 && p.hertz_kn <= 1e15, "hertz_kn", p.hertz_kn,
+          "allowed range (0, 1e15] Pa m^(1/2)");
+  // Negative damping would pump energy into every contact.
+  require(p.hertz_gn_a1 >= 0.0 && p.hertz_gn_a1 <= 1e12, "hertz_gn_a1", p.hertz_gn_a1,
+          "allowed range [0, 1e12] kg/s");
+  require(p.hertz_gn_a2 >= 0.0 && p.hertz_gn_a2 <= 1e12, "hertz_gn_a2", p.hertz_gn_a2,
+          "allowed range [0, 1e12] kg/s");
   require(p.hertz_gn_p1 >= 0.0 && p.hertz_gn_p1 <= 10.0, "hertz_gn_p1", p.hertz_gn_p1,
           "allowed range [0, 10]");
   require(p.hertz_gn_p2 >= 0.0 && p.hertz_gn_p2 <= 10.0, "hertz_gn_p2", p.hertz_gn_p2,
           "allowed range [0, 10]");
-  require(p.hertz_gn_v0 > 0.0, "hertz_gn_v0", p.hertz_gn_v0, "must be > 0 m/s");
-  require(p.tangential_damping_ratio >= 0.0, "tangential_damping_ratio",
-          p.tangential_damping_ratio, "must be >= 0");
+  require(p.hertz_gn_v0 >= 1e-6 && p.hertz_gn_v0 <= 1e4, "hertz_gn_v0", p.hertz_gn_v0,
+          "allowed range [1e-06, 10000] m/s");
+  require(p.tangential_damping_ratio >= 0.0 && p.tangential_damping_ratio <= 100.0,
+          "tangential_damping_ratio", p.tangential_damping_ratio, "allowed range [0, 100]");
   require(p.poisson_ratio >= 0.0 && p.poisson_ratio < 0.5, "poisson_ratio", p.poisson_ratio,
           "allowed range [0, 0.5)");
-  require(p.mu >= 0.0 && std::isfinite(p.mu), "mu", p.mu, "must be >= 0");
+  require(p.mu >= 0.0 && p.mu <= 10.0, "mu", p.mu, "allowed range [0, 10]");
   require(p.dt >= 0.0 && std::isfinite(p.dt), "dt", p.dt, "must be >= 0 s (0: automatic)");
-  require(p.dt_fraction_of_tc >= 1.0, "dt_fraction_of_tc", p.dt_fraction_of_tc, "must be >= 1");
-  require(p.rtol >= 0.0 && p.rtol < 1.0, "rtol", p.rtol, "allowed range [0, 1) (0: fixed step)");
-  require(p.atol >= 0.0, "atol", p.atol, "must be >= 0");
-  require(p.skin > 0.0 && p.skin <= 2.0, "skin", p.skin, "allowed range (0, 2] sigma");
+  // More than 1e5 steps per contact resolves nothing the paper's 100 does not, at 1000 times
+  // the cost.
+  require(p.dt_fraction_of_tc >= 1.0 && p.dt_fraction_of_tc <= 1e5, "dt_fraction_of_tc",
+          p.dt_fraction_of_tc, "allowed range [1, 1e5]");
+  // Double precision cannot deliver a relative accuracy much below 1e-13 (the integrator
+  // gives up with "too much accuracy requested").
+  require(p.rtol == 0.0 || (p.rtol >= 1e-13 && p.rtol < 1.0), "rtol", p.rtol,
+          "allowed range [1e-13, 1) (0: fixed step)");
+  require(p.atol >= 0.0 && p.atol < 1.0, "atol", p.atol, "allowed range [0, 1) (0: rtol * 1e-3)");
+  // Below ~1e-4 sigma the Verlet list is rebuilt at nearly every step and the engine's list
+  // bookkeeping fails (the run stalls, and at 1e-6 sigma it crashes); 0.01 keeps a wide margin.
+  require(p.skin >= 0.01 && p.skin <= 2.0, "skin", p.skin, "allowed range [0.01, 2] sigma");
   require(p.max_overlap > 0.0 && p.max_overlap < 1.0, "max_overlap", p.max_overlap,
           "allowed range (0, 1) sigma");
   require(p.threads >= 1 && p.threads <= 1024, "threads", p.threads, "allowed range [1, 1024]");
@@ -91,6 +108,22 @@ ReducedLaws reduce(const core::DemParams& p, const core::UnitSystem& u) {
   r.mindlin.kt_ratio = contact::mindlin_stiffness_ratio(p.poisson_ratio);
   r.mindlin.damping_ratio = p.tangential_damping_ratio;
   r.mindlin.mu = p.mu;
+  // The step, in time units, must be resolvable: below kMinStep a unit of strain (or of
+  // sigma/sqrt(theta)) costs more than 1e9 steps, and the run would never end.
+  constexpr double kMinStep = 1e-9;
+  if (p.dt > 0.0) {
+    require(p.dt / u.time >= kMinStep, "dt", p.dt,
+            "must be >= " + core::format_value(kMinStep * u.time) + " s (1e-9 time units; " +
+                "0: automatic)");
+  } else {
+    const double step = contact_time_estimate(r, 1.0) / p.dt_fraction_of_tc;
+    const bool linear = r.normal_kind == NormalKind::kLinear;
+    require(step >= kMinStep, linear ? "kn" : "hertz_kn", linear ? p.kn : p.hertz_kn,
+            "gives a contact time t_c = " +
+                core::format_value(step * p.dt_fraction_of_tc * u.time) +
+                " s, so dt = t_c/dt_fraction_of_tc is below 1e-9 time units (" +
+                core::format_value(kMinStep * u.time) + " s); use a softer contact");
+  }
   return r;
 }
 

@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "sim/core/constants.hpp"
+#include "sim/core/error.hpp"
 #include "sim/dem/binary_collision.hpp"
 #include "sim/dem/contact/hertz.hpp"
 #include "sim/dem/contact/linear_kelvin.hpp"
+#include "sim/dem/model_params.hpp"
 
 namespace granular::dem {
 namespace {
@@ -263,6 +267,80 @@ TEST(BinaryCollision, AdaptiveDopri5MatchesHertz) {
   ASSERT_TRUE(r.separated);
   EXPECT_NEAR(r.contact_time / tc, 1.0, 1e-4);  // tolerance-controlled; 1e-4 >> rtol 1e-8
   EXPECT_NEAR(r.restitution, 1.0, 1e-5);
+}
+
+TEST(BinaryCollision, UnresolvedContactIsAnErrorNamingTheTimeStep) {
+  // dt = 1 s against t_c = 1.1e-4 s used to report e = 7.64 for a dissipative law.
+  auto s = linear_glass("verlet");
+  s.params.dt = 1.0;
+  try {
+    (void)simulate_binary_collision(s);
+    FAIL() << "no error for dt = 1 s";
+  } catch (const core::SimulationError& e) {
+    EXPECT_NE(std::string(e.what()).find("time step is too large"), std::string::npos) << e.what();
+  }
+  // The same for an elastic law (e = 1 exactly; the energy must not grow).
+  auto h = hertz_elastic("verlet", 1.0);
+  h.params.dt = 1e-3;
+  EXPECT_THROW((void)simulate_binary_collision(h), core::SimulationError);
+  // A resolved contact is unaffected.
+  s.params.dt = 0.0;
+  EXPECT_LT(simulate_binary_collision(s).restitution, 1.0);
+}
+
+TEST(BinaryCollision, NonFiniteInputsAreRejected) {
+  auto s = linear_glass("verlet");
+  s.normal_speed = std::numeric_limits<double>::infinity();
+  EXPECT_THROW((void)simulate_binary_collision(s), core::SceneError);
+  s = linear_glass("verlet");
+  s.tangential_speed = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW((void)simulate_binary_collision(s), core::SceneError);
+  s = linear_glass("verlet");
+  s.diameter = 1e30;
+  EXPECT_THROW((void)simulate_binary_collision(s), core::SceneError);
+}
+
+TEST(DemParams, RangesCatchNonFiniteAndNegativeValues) {
+  const auto expect_key = [](core::DemParams p, const std::string& key) {
+    try {
+      validate_params(p);
+      ADD_FAILURE() << "no error for " << key;
+    } catch (const core::SceneError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+      EXPECT_NE(std::string(e.what()).find("allowed range"), std::string::npos) << e.what();
+    }
+  };
+  core::DemParams p;
+  p.dt_fraction_of_tc = std::numeric_limits<double>::infinity();
+  expect_key(p, "dem.dt_fraction_of_tc");
+  p = {};
+  p.hertz_gn_a1 = -1.0;
+  expect_key(p, "dem.hertz_gn_a1");
+  p = {};
+  p.hertz_gn_a2 = -0.063;
+  expect_key(p, "dem.hertz_gn_a2");
+  p = {};
+  p.tangential_damping_ratio = std::numeric_limits<double>::quiet_NaN();
+  expect_key(p, "dem.tangential_damping_ratio");
+  p = {};
+  p.atol = std::numeric_limits<double>::infinity();
+  expect_key(p, "dem.atol");
+  p = {};
+  p.hertz_gn_v0 = std::numeric_limits<double>::infinity();
+  expect_key(p, "dem.hertz_gn_v0");
+  // A step that cannot cover a time unit in 1e9 steps is refused by reduce().
+  p = {};
+  p.dt = 1e-30;
+  core::UnitSystem u;
+  u.length = 4.8e-3;
+  u.mass = 1e-4;
+  u.time = 0.05;
+  try {
+    (void)reduce(p, u);
+    ADD_FAILURE() << "no error for dt = 1e-30 s";
+  } catch (const core::SceneError& e) {
+    EXPECT_EQ(e.key(), "dem.dt") << e.what();
+  }
 }
 
 }  // namespace
