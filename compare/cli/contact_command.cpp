@@ -6,11 +6,15 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "compare/cli/commands.hpp"
+#include "sim/core/error.hpp"
 #include "sim/dem/binary_collision.hpp"
 
 namespace granular::cli {
@@ -69,6 +73,52 @@ std::string to_csv(const dem::BinaryCollisionResult& r) {
   return o.str();
 }
 
+/// The option that sets each key checked by dem::simulate_binary_collision / validate_params.
+const std::map<std::string, std::string>& option_of_key() {
+  static const std::map<std::string, std::string> kOptions = {
+      {"diameter", "--diameter"},
+      {"density", "--density"},
+      {"normal_speed", "--speed"},
+      {"tangential_speed", "--tangential-speed"},
+      {"spin", "--spin"},
+      {"wall_stiffness_factor", "--wall-stiffness-factor"},
+      {"dem.normal_model", "--normal"},
+      {"dem.tangential_model", "--tangential"},
+      {"dem.integrator", "--integrator"},
+      {"dem.kn", "--kn"},
+      {"dem.gamma_n", "--gamma-n"},
+      {"dem.gamma_s", "--gamma-s"},
+      {"dem.hertz_kn", "--hertz-kn"},
+      {"dem.hertz_gn_a1", "--gn-a1"},
+      {"dem.hertz_gn_p1", "--gn-p1"},
+      {"dem.hertz_gn_a2", "--gn-a2"},
+      {"dem.hertz_gn_p2", "--gn-p2"},
+      {"dem.hertz_gn_v0", "--gn-v0"},
+      {"dem.mu", "--mu"},
+      {"dem.poisson_ratio", "--poisson"},
+      {"dem.dt", "--dt"},
+      {"dem.dt_fraction_of_tc", "--dt-fraction"},
+      {"dem.rtol", "--rtol"},
+      {"dem.atol", "--atol"},
+  };
+  return kOptions;
+}
+
+/// Runs the collision; an invalid input is reported under its command-line option
+/// ("option --kn = -1: ...") rather than its scene key.
+dem::BinaryCollisionResult simulate(const dem::BinaryCollisionSetup& setup) {
+  try {
+    return dem::simulate_binary_collision(setup);
+  } catch (const core::SceneError& e) {
+    const auto it = option_of_key().find(e.key());
+    if (it == option_of_key().end()) throw;
+    const std::string prefix = "scene key '" + e.key() + "'";
+    std::string message = e.what();
+    if (message.rfind(prefix, 0) == 0) message.replace(0, prefix.size(), "option " + it->second);
+    throw std::invalid_argument(message);
+  }
+}
+
 }  // namespace
 
 void add_contact_command(CLI::App& app) {
@@ -111,7 +161,7 @@ void add_contact_command(CLI::App& app) {
   cmd->add_flag("--no-curve", a->no_curve, "omit the force-time curve");
   cmd->callback([a] {
     a->setup.record_curve = !a->no_curve;
-    const auto r = dem::simulate_binary_collision(a->setup);
+    const auto r = simulate(a->setup);
     std::string text;
     if (a->format == "json") {
       text = to_json(r, a->setup, a->setup.record_curve);
