@@ -44,6 +44,42 @@ std::string number_text(double v) {
   return buffer;
 }
 
+/// Throws unless v is finite and inside the interval (closed ends unless `open_lo`/`open_hi`);
+/// the message names the option, the value and the interval, like check_restitution's.
+void check_option(double v, const std::string& option, double lo, double hi, bool open_lo = false,
+                  bool open_hi = false) {
+  const bool ok = std::isfinite(v) && (open_lo ? v > lo : v >= lo) && (open_hi ? v < hi : v <= hi);
+  if (!ok) {
+    throw std::invalid_argument(option + " " + number_text(v) + " outside " +
+                                (open_lo ? "(" : "[") + number_text(lo) + ", " + number_text(hi) +
+                                (open_hi ? ")" : "]"));
+  }
+}
+
+/// Scalar option bounds. The dimensionless ones are generous for granular matter; the
+/// dimensional ones match the scene-file ranges (sim/core/scene.hpp, core::limits).
+constexpr double kMaxReducedTemperature = 1e6;  ///< T* ~ 1/(1 - e): e = 1 - 1e-6 and beyond
+constexpr double kMaxReducedTime = 1e8;         ///< t* = gamma_dot t, far beyond any run
+constexpr double kMinDiameter = 1e-9, kMaxDiameter = 1e3;  ///< [m]
+constexpr double kMinDensity = 1e-3, kMaxDensity = 1e6;    ///< [kg/m^3]
+constexpr double kMinSpeed = 1e-6, kMaxSpeed = 1e4;        ///< [m/s]
+constexpr double kMaxStiffness = 1e15;  ///< k_n [kg/s^2], K [Pa m^(1/2)]: far above steel
+/// Below phi = 1e-6 the mean free path exceeds 1e5 sigma and T* ~ 1/phi^2 runs out of the
+/// range where the dense-gas theories mean anything (it overflows near phi = 1e-154).
+constexpr double kMinSolidFraction = 1e-6;
+
+/// Every row value must be finite (a table of T*, stresses or transport coefficients has no
+/// legitimate infinity or NaN).
+void check_finite_row(const std::vector<double>& row, const std::vector<std::string>& columns) {
+  for (std::size_t c = 0; c < row.size() && c < columns.size(); ++c) {
+    if (!std::isfinite(row[c])) {
+      throw std::runtime_error(columns[c] + " = " + number_text(row[c]) + " at phi " +
+                               number_text(row[0]) +
+                               ": outside the range the theory can represent");
+    }
+  }
+}
+
 /// "a:b:step" (inclusive of b up to rounding), "v1,v2,...", or a single value.
 std::vector<double> parse_values(const std::string& text, const std::string& option) {
   const auto to_double = [&](const std::string& s) {
@@ -157,24 +193,31 @@ void print_table(const Table& t, bool as_json, std::ostream& out) {
 struct ClosureOptions {
   std::string g0 = "carnahan-starling";
   double phi_max = kNaN;
+  CLI::Option* phi_max_option = nullptr;
 
   void add(CLI::App* app) {
     std::string names;
     for (const auto& n : th::g0_model_names()) names += (names.empty() ? "" : ", ") + n;
     app->add_option("--g0", g0, "pair distribution at contact g0(phi): " + names)
         ->capture_default_str();
-    app->add_option("--phi-max", phi_max,
-                    "packing parameter of the g0 closure (phi_max, phi_c or phi_m; default: the "
-                    "closure's own, seed 0.65)");
+    phi_max_option = app->add_option(
+        "--phi-max", phi_max,
+        "packing parameter of the g0 closure (phi_max, phi_c or phi_m; default: the "
+        "closure's own, seed 0.65)");
   }
-  [[nodiscard]] th::RadialDistribution closure() const { return {th::parse_g0_model(g0), phi_max}; }
+  [[nodiscard]] th::RadialDistribution closure() const {
+    // NaN is the "closure's own" default: a given --phi-max must be a real packing fraction.
+    if (phi_max_option && phi_max_option->count() > 0) check_option(phi_max, "--phi-max", 0.0, 1.0, true);
+    return {th::parse_g0_model(g0), phi_max};
+  }
 };
 
 /// phi in (0, phi_limit of the closure).
 double checked_chi(const th::RadialDistribution& closure, double phi) {
   const double limit = th::g0_phi_limit(closure);
-  if (!(phi > 0.0 && phi < limit)) {
-    throw std::invalid_argument("--phi " + number_text(phi) + " outside (0, " + number_text(limit) +
+  if (!(phi >= kMinSolidFraction && phi < limit)) {
+    throw std::invalid_argument("--phi " + number_text(phi) + " outside [" +
+                                number_text(kMinSolidFraction) + ", " + number_text(limit) +
                                 ") for the " + th::g0_model_name(closure.model) + " g0 closure");
   }
   return th::g0(closure, phi);
@@ -266,6 +309,7 @@ void add_temperature(CLI::App* theory) {
         if (all || o->model == "gaussian") {
           row.push_back(th::gaussian_closure_simple_shear(phi, e, chi).t_star);
         }
+        check_finite_row(row, t.columns);
         t.rows.push_back(std::move(row));
       }
     }
@@ -328,6 +372,7 @@ void add_stresses(CLI::App* theory) {
                                                    : th::gd99_simple_shear(phi, e, chi);
           t.rows.push_back({phi, e, chi, s.t_star, s.pressure, s.shear_stress, s.friction});
         }
+        check_finite_row(t.rows.back(), t.columns);
       }
     }
     print_table(t, o->json, std::cout);
@@ -354,27 +399,27 @@ void add_diffusion(CLI::App* theory) {
   c->add_option("--e", o->e, "normal restitution in (0, 1]")->capture_default_str();
   c->add_option("--model", o->model, "T* from gaussian | lsjc | gd99 (ignored with --T)")
       ->capture_default_str();
-  c->add_option("--T", o->t_star, "given T* instead of a model (allows e = 1)");
-  c->add_option("--Tz", o->t_gradient,
-                "given gradient temperature T_z* (default: T*, or the model's)");
+  auto* t_option = c->add_option("--T", o->t_star, "given T* instead of a model (allows e = 1)");
+  auto* tz_option = c->add_option("--Tz", o->t_gradient,
+                                  "given gradient temperature T_z* (default: T*, or the model's)");
   o->closure.add(c);
   c->add_flag("--json", o->json, "machine-readable output");
-  c->callback([o]() {
+  c->callback([o, t_option, tz_option]() {
+    // Given-ness comes from the command line, not from the NaN default (--T nan is an error).
+    const bool given = t_option->count() > 0;
+    const bool gradient_given = tz_option->count() > 0;
+    if (given) check_option(o->t_star, "--T", 0.0, kMaxReducedTemperature, true);
+    if (gradient_given) check_option(o->t_gradient, "--Tz", 0.0, kMaxReducedTemperature, true);
     const auto closure = o->closure.closure();
     Table t;
     t.quantity = "diffusion";
     t.equation = "D* = sqrt(pi) T*^(1/2)/[8(1+e) phi g0]; D/(sigma sqrt(theta)) forms";
     t.source = "Zamankhan et al. 2002 (after Eq. 16); Enskog tracer theory, THEORY.md 1.6";
     t.parameters = {{"g0", th::g0_model_name(closure.model)},
-                    {"model", std::isnan(o->t_star) ? o->model : "given T*"}};
+                    {"model", given ? "given T*" : o->model}};
     t.inputs = {"phi", "e", "g0", "T*", "Tz*"};
     t.columns = {"phi", "e",    "g0",           "T*",        "Tz*",     "D*",
                  "Dz*", "Dyy*", "D_steady_hat", "D_hcs_hat", "D_ce_hat"};
-    const bool given = !std::isnan(o->t_star);
-    if (given && !(o->t_star > 0.0)) throw std::invalid_argument("--T must be positive");
-    if (!std::isnan(o->t_gradient) && !(o->t_gradient > 0.0)) {
-      throw std::invalid_argument("--Tz must be positive");
-    }
     const ShearModel model = parse_model(o->model);
     for (double phi : parse_values(o->phi, "--phi")) {
       for (double e : parse_values(o->e, "--e")) {
@@ -382,7 +427,7 @@ void add_diffusion(CLI::App* theory) {
         const double chi = checked_chi(closure, phi);
         auto [temperature, gradient] =
             given ? std::pair{o->t_star, o->t_star} : shear_temperatures(model, phi, e, chi);
-        if (!std::isnan(o->t_gradient)) gradient = o->t_gradient;
+        if (gradient_given) gradient = o->t_gradient;
         t.rows.push_back({phi, e, chi, temperature, gradient,
                           th::self_diffusion_shear(phi, e, chi, temperature),
                           th::self_diffusion_lateral_seed(phi, e, chi, gradient),
@@ -390,6 +435,7 @@ void add_diffusion(CLI::App* theory) {
                           th::self_diffusion_steady_reduced(phi, e, chi),
                           th::self_diffusion_hcs_reduced(phi, e, chi),
                           th::self_diffusion_chapman_enskog_reduced(phi, chi)});
+        check_finite_row(t.rows.back(), t.columns);
       }
     }
     print_table(t, o->json, std::cout);
@@ -414,21 +460,21 @@ void add_mixture(CLI::App* theory) {
   c->add_option("--e", o->e, "normal restitution in (0, 1]")->capture_default_str();
   c->add_option("--model", o->model, "T* from lsjc | gd99 | gaussian (ignored with --T)")
       ->capture_default_str();
-  c->add_option("--T", o->t_star, "given local T* instead of a model");
+  auto* t_option = c->add_option("--T", o->t_star, "given local T* instead of a model");
   o->closure.add(c);
   c->add_flag("--json", o->json, "machine-readable output");
-  c->callback([o]() {
+  c->callback([o, t_option]() {
+    const bool given = t_option->count() > 0;
+    if (given) check_option(o->t_star, "--T", 0.0, kMaxReducedTemperature, true);
     const auto closure = o->closure.closure();
     Table t;
     t.quantity = "mixture";
     t.equation = "rho u* = -[D* d rho/dz* + rho D_T* d ln T*/dz* + B* d(rho U*)/dz*]";
     t.source = "Zamankhan et al. 2002 Eqs. 21-24, A14-A17; reconstruction theory/MIXTURE_NOTE.md";
     t.parameters = {{"g0", th::g0_model_name(closure.model)},
-                    {"model", std::isnan(o->t_star) ? o->model : "given T*"}};
+                    {"model", given ? "given T*" : o->model}};
     t.inputs = {"phi", "e", "g0", "T*"};
     t.columns = {"phi", "e", "g0", "T*", "D*", "D_T*", "B*", "U*", "D*+B*U*", "nu_D/gamma_dot"};
-    const bool given = !std::isnan(o->t_star);
-    if (given && !(o->t_star > 0.0)) throw std::invalid_argument("--T must be positive");
     const ShearModel model = parse_model(o->model);
     for (double phi : parse_values(o->phi, "--phi")) {
       for (double e : parse_values(o->e, "--e")) {
@@ -438,6 +484,7 @@ void add_mixture(CLI::App* theory) {
         const auto m = th::binary_mixture_coefficients(phi, e, chi, temperature);
         t.rows.push_back({phi, e, chi, temperature, m.self_diffusion, m.thermal_diffusion,
                           m.mobility, m.potential, m.effective_diffusion, m.drag_frequency});
+        check_finite_row(t.rows.back(), t.columns);
       }
     }
     print_table(t, o->json, std::cout);
@@ -476,6 +523,10 @@ void add_mixing(CLI::App* theory) {
     } else {
       throw std::invalid_argument("--geometry '" + o->geometry + "': use walls or periodic");
     }
+    check_option(o->t_star, "--t", 0.0, kMaxReducedTime);
+    check_option(o->d_star, "--D", 0.0, kMaxReducedTemperature, true);
+    check_option(o->sigma_star, "--sigma-star", 0.0, 1.0, true, true);
+    check_option(o->tolerance, "--tol", 0.0, 1.0, true, true);
     Table t;
     t.quantity = "mixing";
     t.equation =
@@ -581,7 +632,8 @@ void add_drift_diffusion(CLI::App* theory) {
   c->add_option("--profiles", o->profiles, "file with columns z* T* D* B* U* [D_T*]");
   c->add_option("--phi", o->phi, "uniform solid fraction (default model)")->capture_default_str();
   c->add_option("--e", o->e, "restitution (default model)")->capture_default_str();
-  c->add_option("--Tc", o->t_centre, "centre temperature T* (default: LSJC value at phi, e)");
+  auto* tc_option =
+      c->add_option("--Tc", o->t_centre, "centre temperature T* (default: LSJC value at phi, e)");
   c->add_option("--wall-ratio", o->wall_ratio, "T*(wall)/T*(centre) > 0")->capture_default_str();
   c->add_option("--length", o->length, "L_z/sigma (domain [-L/2, L/2])")->capture_default_str();
   c->add_option("--cells", o->cells, "finite-volume cells")->capture_default_str();
@@ -590,9 +642,17 @@ void add_drift_diffusion(CLI::App* theory) {
       ->capture_default_str();
   o->closure.add(c);
   c->add_flag("--json", o->json, "machine-readable output");
-  c->callback([o]() {
+  c->callback([o, tc_option]() {
     th::DriftDiffusionProblem p;
-    if (!(o->length > 0.0)) throw std::invalid_argument("--length must be positive");
+    // L_z up to 1e6 sigma and 1e5 cells: far beyond any simulated box, and a CVODE system that
+    // still solves in seconds.
+    check_option(o->length, "--length", 0.0, 1e6, true);
+    if (o->cells < 4 || o->cells > 100000) {
+      throw std::invalid_argument("--cells " + std::to_string(o->cells) + " outside [4, 100000]");
+    }
+    const bool tc_given = tc_option->count() > 0;
+    if (tc_given) check_option(o->t_centre, "--Tc", 0.0, kMaxReducedTemperature, true);
+    check_option(o->wall_ratio, "--wall-ratio", 0.0, 1e3, true);
     p.z_min = -0.5 * o->length;
     p.z_max = 0.5 * o->length;
     p.cells = o->cells;
@@ -611,6 +671,7 @@ void add_drift_diffusion(CLI::App* theory) {
       throw std::invalid_argument("--initial '" + o->initial + "': use step or uniform");
     }
     p.output_times = parse_values(o->times, "--times");
+    for (double time : p.output_times) check_option(time, "--times", 0.0, kMaxReducedTime);
     std::shared_ptr<ProfileTable> table;
     json parameters = {{"boundary", o->boundary},
                        {"cells", o->cells},
@@ -626,10 +687,9 @@ void add_drift_diffusion(CLI::App* theory) {
       parameters["profiles"] = o->profiles;
     } else {
       const auto closure = o->closure.closure();
-      check_restitution(o->e, std::isnan(o->t_centre));
+      check_restitution(o->e, !tc_given);
       const double chi = checked_chi(closure, o->phi);
-      const double tc =
-          std::isnan(o->t_centre) ? th::lsjc_temperature(o->phi, o->e, chi) : o->t_centre;
+      const double tc = tc_given ? o->t_centre : th::lsjc_temperature(o->phi, o->e, chi);
       if (!(tc > 0.0) || !(o->wall_ratio > 0.0)) {
         throw std::invalid_argument("--Tc and --wall-ratio must be positive");
       }
@@ -697,7 +757,7 @@ void add_contact(CLI::App* theory) {
       ->capture_default_str();
   c->add_option("--sigma", o->sigma, "diameter (m)")->capture_default_str();
   c->add_option("--density", o->density, "material density (kg/m^3)")->capture_default_str();
-  c->add_option("--mass", o->mass, "particle mass (kg); default rho pi sigma^3/6");
+  auto* mass_option = c->add_option("--mass", o->mass, "particle mass (kg); default rho pi sigma^3/6");
   c->add_option("--K", o->stiffness, "Hertz stiffness K (Pa m^(1/2))")->capture_default_str();
   c->add_option("--kn", o->k_n, "linear stiffness k_n (kg/s^2)")->capture_default_str();
   c->add_option("--gamma-n", o->gamma_n, "linear damping gamma_n (1/s)")->capture_default_str();
@@ -706,9 +766,16 @@ void add_contact(CLI::App* theory) {
   c->add_flag("--wall", o->wall, "sphere on an immovable wall: reduced mass m instead of m/2");
   c->add_flag("--curve", o->curve, "print the force-time curve of the last speed");
   c->add_flag("--json", o->json, "machine-readable output");
-  c->callback([o]() {
-    const double m = std::isnan(o->mass) ? th::sphere_mass(o->density, o->sigma) : o->mass;
-    if (!(m > 0.0)) throw std::invalid_argument("--mass must be positive");
+  c->callback([o, mass_option]() {
+    check_option(o->sigma, "--sigma", kMinDiameter, kMaxDiameter);
+    check_option(o->density, "--density", kMinDensity, kMaxDensity);
+    const bool mass_given = mass_option->count() > 0;
+    if (mass_given) check_option(o->mass, "--mass", 0.0, 1e15, true);
+    check_option(o->stiffness, "--K", 0.0, kMaxStiffness, true);
+    check_option(o->k_n, "--kn", 0.0, kMaxStiffness, true);
+    check_option(o->gamma_n, "--gamma-n", 0.0, 1e12);
+    check_option(o->v0, "--V0", kMinSpeed, kMaxSpeed);
+    const double m = mass_given ? o->mass : th::sphere_mass(o->density, o->sigma);
     const double mu = o->wall ? m : 0.5 * m;
     th::ContactOptions options;
     if (o->end == "overlap") {
@@ -752,7 +819,7 @@ void add_contact(CLI::App* theory) {
                  "t_c_closed", "e_closed", "F_peak_closed"};
     th::ContactResult last;
     for (double v : parse_values(o->speeds, "--V")) {
-      if (!(v > 0.0)) throw std::invalid_argument("--V must be positive");
+      check_option(v, "--V", kMinSpeed, kMaxSpeed);
       // Closed forms first: an over-damped Kelvin contact is reported before any integration.
       double tc = kNaN, e = kNaN, f = kNaN;
       if (o->law == "hertz") {
@@ -812,6 +879,8 @@ void add_cooling(CLI::App* theory) {
     const auto closure = o->closure.closure();
     check_restitution(o->e, false);
     const double chi = checked_chi(closure, o->phi);
+    check_option(o->theta0, "--T0", 0.0, 1e8, true);  // thermal speeds up to 1e4 m/s
+    check_option(o->sigma, "--sigma", kMinDiameter, kMaxDiameter);
     Table t;
     t.quantity = "cooling";
     t.equation = "theta(t) = theta0/(1 + t/t0)^2, t0 = 2/zeta(theta0)";
@@ -823,6 +892,7 @@ void add_cooling(CLI::App* theory) {
     t.inputs = {"t"};
     t.columns = {"t", "theta", "theta/theta0", "zeta", "collisions_per_particle", "t0"};
     for (double time : parse_values(o->times, "--t")) {
+      check_option(time, "--t", 0.0, 1e12);  // seconds: beyond 1e4 years of cooling
       const auto h = th::haff_cooling(o->phi, o->e, chi, o->theta0, o->sigma, time, !o->no_sonine);
       t.rows.push_back({time, h.temperature, h.temperature / o->theta0, h.cooling_rate,
                         h.collisions_per_particle, h.haff_time});

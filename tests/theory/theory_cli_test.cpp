@@ -117,7 +117,7 @@ TEST(TheoryCli, BadInputIsAClearError) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     }
   };
-  expect_invalid({"theory", "temperature", "--phi", "0.7"}, "outside (0, 0.6)");
+  expect_invalid({"theory", "temperature", "--phi", "0.7"}, "outside [1e-06, 0.6)");
   expect_invalid({"theory", "temperature", "--phi", "0"}, "outside");
   expect_invalid({"theory", "temperature", "--phi", "0.3", "--e", "1.2"}, "outside (0, 1]");
   expect_invalid({"theory", "temperature", "--phi", "0.3", "--e", "1"}, "steady state");
@@ -130,6 +130,43 @@ TEST(TheoryCli, BadInputIsAClearError) {
   expect_invalid({"theory", "contact", "--law", "spring"}, "--law");
   // A missing required option is a CLI11 parse error (exit code from app.exit in main.cpp).
   EXPECT_THROW(run({"theory", "mixing", "--D", "0.05"}), CLI::ParseError);
+}
+
+TEST(TheoryCli, NonFiniteAndAbsurdOptionsAreErrors) {
+  const auto expect_invalid = [](std::vector<std::string> args, const std::string& fragment) {
+    try {
+      run(args);
+      ADD_FAILURE() << "no error for " << args[1] << " " << args[2] << " " << args.back();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  // T* ~ 1/phi^2 overflowed to inf at phi = 1e-300.
+  expect_invalid({"theory", "temperature", "--phi", "1e-300"}, "--phi 1e-300 outside [1e-06,");
+  // A given --T nan used to be taken for "no --T".
+  expect_invalid({"theory", "diffusion", "--phi", "0.2", "--T", "nan"}, "--T nan outside (0,");
+  expect_invalid({"theory", "diffusion", "--phi", "0.2", "--T", "inf"}, "--T inf outside");
+  expect_invalid({"theory", "diffusion", "--phi", "0.2", "--Tz", "nan"}, "--Tz nan outside");
+  expect_invalid({"theory", "mixture", "--phi", "0.2", "--T", "nan"}, "--T nan outside");
+  expect_invalid({"theory", "temperature", "--phi", "0.2", "--phi-max", "nan"}, "--phi-max nan");
+  expect_invalid({"theory", "mixing", "--D", "inf", "--sigma-star", "0.03"}, "--D inf outside");
+  expect_invalid({"theory", "mixing", "--D", "0.05", "--sigma-star", "nan"}, "--sigma-star nan");
+  expect_invalid({"theory", "mixing", "--D", "0.05", "--sigma-star", "0.03", "--t", "inf"},
+                 "--t inf outside");
+  expect_invalid({"theory", "drift-diffusion", "--Tc", "nan"}, "--Tc nan outside");
+  expect_invalid({"theory", "drift-diffusion", "--length", "inf"}, "--length inf outside");
+  expect_invalid({"theory", "drift-diffusion", "--cells", "2000000000"}, "--cells 2000000000");
+  expect_invalid({"theory", "contact", "--V", "1e300"}, "--V 1e+300 outside");
+  expect_invalid({"theory", "contact", "--K", "inf"}, "--K inf outside");
+  expect_invalid({"theory", "contact", "--mass", "nan"}, "--mass nan outside");
+  expect_invalid({"theory", "contact", "--sigma", "0"}, "--sigma 0 outside");
+  expect_invalid({"theory", "cooling", "--T0", "inf"}, "--T0 inf outside");
+  expect_invalid({"theory", "cooling", "--sigma", "nan"}, "--sigma nan outside");
+  // In range, --T still selects the given temperature.
+  const auto j = nlohmann::json::parse(
+      run({"theory", "diffusion", "--phi", "0.2", "--T", "2", "--json"}));
+  EXPECT_EQ(j["parameters"]["model"], "given T*");
+  EXPECT_DOUBLE_EQ(j["rows"][0]["T*"].get<double>(), 2.0);
 }
 
 TEST(TheoryCli, SolverFailureIsReported) {
