@@ -17,3 +17,9 @@ granular_add_test(scene_file_test
   LIBS granular::io
   LABELS unit)
 target_compile_definitions(scene_file_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Seeded one-value mutations of data/scenes/*.toml run through `granular run` (no crash, no hang,
+# an error names the mutated key). Debian's python3 explicitly: the script needs only the stdlib.
+add_test(NAME scene_fuzz
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scene_fuzz_test.py
+          $<TARGET_FILE:granular> ${PROJECT_SOURCE_DIR} 400 20020)
+set_tests_properties(scene_fuzz PROPERTIES LABELS fuzz TIMEOUT 180)
