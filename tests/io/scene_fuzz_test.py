@@ -15,6 +15,7 @@ import concurrent.futures
 import os
 import random
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -102,7 +103,6 @@ def main():
         except subprocess.TimeoutExpired:
             return label, "hang (no exit within %.0f s)" % TIMEOUT_S, time.monotonic() - start
         elapsed = time.monotonic() - start
-        os.remove(path)
         if p.returncode < 0:
             return label, "killed by signal %d: %s" % (-p.returncode, p.stderr[-400:]), elapsed
         if p.returncode == 0:
@@ -119,10 +119,7 @@ def main():
             slowest = max(slowest, (elapsed, label))
             if problem:
                 failures.append("%s\n    %s" % (label, problem))
-    try:
-        os.rmdir(workdir)
-    except OSError:
-        pass
+    shutil.rmtree(workdir, ignore_errors=True)
     print("%d mutations of %d candidates (seed %d) in %.1f s; slowest run %.1f s (%s)" % (
         len(chosen), len(candidates), seed, time.monotonic() - start, slowest[0], slowest[1]))
     for f in failures:
