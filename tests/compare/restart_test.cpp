@@ -175,6 +175,8 @@ struct SignalCase {
   const char* name;
 };
 
+void PrintTo(const SignalCase& c, std::ostream* os) { *os << c.name; }
+
 class InterruptedRun : public ::testing::TestWithParam<SignalCase> {};
 
 TEST_P(InterruptedRun, EdmdResumesBitForBitBetweenSamples) {
