@@ -17,3 +17,7 @@ granular_add_test(scene_file_test
   LIBS granular::io
   LABELS unit)
 target_compile_definitions(scene_file_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+granular_add_test(test_io_atomic_file
+  SOURCES test_atomic_file.cpp
+  LIBS granular::io
+  LABELS unit)

@@ -3,9 +3,11 @@
 /// Shared helpers of the tests/io tests: a per-test scratch directory, deterministic states,
 /// bitwise comparison of doubles.
 #include <gtest/gtest.h>
+#include <sys/mount.h>
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -42,6 +44,51 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+/// A small tmpfs mounted on a fresh directory (a full disk on demand), unmounted at destruction.
+/// Mounting needs root (CAP_SYS_ADMIN); mounted() is false where it is not allowed and tests
+/// then GTEST_SKIP.
+class SmallTmpfs {
+ public:
+  explicit SmallTmpfs(const std::string& size) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string("granular_tmpfs_") + info->test_suite_name() + "_" +
+                       info->name() + "_" + std::to_string(static_cast<long long>(::getpid()));
+    for (char& c : name) {
+      if (c == '/') c = '_';
+    }
+    path_ = std::filesystem::temp_directory_path() / name;
+    std::filesystem::create_directories(path_);
+    const std::string options = "size=" + size;
+    mounted_ = ::mount("tmpfs", path_.c_str(), "tmpfs", 0, options.c_str()) == 0;
+  }
+  SmallTmpfs(const SmallTmpfs&) = delete;
+  SmallTmpfs& operator=(const SmallTmpfs&) = delete;
+  ~SmallTmpfs() {
+    if (mounted_) ::umount2(path_.c_str(), MNT_DETACH);
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  [[nodiscard]] bool mounted() const { return mounted_; }
+  [[nodiscard]] std::string file(const std::string& name) const { return (path_ / name).string(); }
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  bool mounted_ = false;
+};
+
+/// Fills the file system holding `dir` until a write fails (ENOSPC); returns the filler's path.
+inline std::string fill_file_system(const std::filesystem::path& dir) {
+  const std::string filler = (dir / "filler").string();
+  std::FILE* f = std::fopen(filler.c_str(), "wb");
+  if (f == nullptr) return filler;
+  const std::vector<char> block(4096, 'x');
+  while (std::fwrite(block.data(), 1, block.size(), f) == block.size()) {
+  }
+  std::fclose(f);
+  return filler;
+}
 
 /// Deterministic particle state with all fields filled (seed fixed by the caller).
 inline core::ParticleState make_state(std::size_t n, std::uint64_t seed, bool with_omega,
