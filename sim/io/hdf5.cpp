@@ -2,13 +2,20 @@
 /// The only translation units that include hdf5.h are in sim/io/.
 #include "sim/io/hdf5.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <cctype>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <functional>
 #include <numeric>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 
@@ -20,6 +27,11 @@ static_assert(std::is_same_v<hid_t, std::int64_t>, "HDF5 >= 1.10 uses 64-bit ide
 /// Target size of one chunk of an extendible dataset when no chunk shape is given: small enough
 /// that short series do not reserve much space, large enough that long series need few chunks.
 constexpr std::uint64_t kTargetChunkBytes = 16 * 1024;
+/// Chunk size of fixed datasets that are chunked only for their checksum: few chunks, so the
+/// per-chunk index stays small, and a corrupted chunk still narrows the damage to 1 MiB.
+constexpr std::uint64_t kFixedChunkBytes = 1024 * 1024;
+/// Growth step of in-memory (core driver) files.
+constexpr std::size_t kCoreIncrement = 1024 * 1024;
 
 /// Switches HDF5's automatic error printing off for one scope and restores the previous handler.
 class ErrorGuard {
@@ -37,9 +49,28 @@ class ErrorGuard {
   void* data_ = nullptr;
 };
 
+/// What the HDF5 error stack said: the innermost few messages and two classifications.
+struct ErrorStack {
+  std::string text;
+  bool write_error = false;  ///< a low-level write to the file failed (disk full, EIO, ...)
+  bool corruption = false;   ///< a checksum (Fletcher-32 of data, or of metadata) did not match
+};
+
+bool mentions_checksum(const char* desc) {
+  if (desc == nullptr) return false;
+  std::string d(desc);
+  std::transform(d.begin(), d.end(), d.begin(), [](unsigned char c) { return std::tolower(c); });
+  return d.find("checksum") != std::string::npos;
+}
+
 herr_t collect_error(unsigned n, const H5E_error2_t* err, void* out) {
-  auto& text = *static_cast<std::string*>(out);
+  auto& stack = *static_cast<ErrorStack*>(out);
+  if (err->maj_num == H5E_IO && (err->min_num == H5E_WRITEERROR || err->min_num == H5E_SEEKERROR)) {
+    stack.write_error = true;
+  }
+  if (mentions_checksum(err->desc)) stack.corruption = true;
   if (n < 3 && err->desc != nullptr) {  // the innermost few messages say what went wrong
+    std::string& text = stack.text;
     if (!text.empty()) text += "; ";
     text += err->func_name != nullptr ? std::string(err->func_name) + ": " : std::string();
     text += err->desc;
@@ -47,13 +78,16 @@ herr_t collect_error(unsigned n, const H5E_error2_t* err, void* out) {
   return 0;
 }
 
-/// Text of the current HDF5 error stack (innermost messages first); clears the stack.
-std::string error_stack_text() {
-  std::string text;
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_error, &text);
+/// The current HDF5 error stack (innermost messages first); clears the stack.
+ErrorStack take_error_stack() {
+  ErrorStack stack;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_error, &stack);
   H5Eclear2(H5E_DEFAULT);
-  return text.empty() ? std::string("unknown HDF5 error") : text;
+  if (stack.text.empty()) stack.text = "unknown HDF5 error";
+  return stack;
 }
+
+std::string error_stack_text() { return take_error_stack().text; }
 
 /// Temporary identifier (dataspace, datatype, property list, attribute) closed at scope exit.
 class Temp {
@@ -99,21 +133,102 @@ std::string where(hid_t loc, const std::string& name = "") {
   return object_file(loc) + ":" + p;
 }
 
+// ---- write failures ---------------------------------------------------------------------
+//
+// HDF5 1.10 cannot survive a failed H5Fclose: when the flush at close fails (disk full), the
+// library frees the file structure but keeps its identifier, and library shutdown at exit then
+// dereferences the freed structure (segfault in H5F__close_cb) or gives up with "infinite loop
+// closing library". Once a write to a file has failed the file is incomplete anyway, so the
+// layer detaches it from the disk: the POSIX descriptor of the sec2 driver is replaced (dup2) by
+// an anonymous in-memory file, every later flush and the final close succeed there, and all
+// identifiers are released normally. Every later write through this layer to a detached file
+// throws, so nothing is reported as written that is not on disk.
+
+constexpr const char* kDetachedName = "granular-detached-hdf5";
+
+/// Descriptor of the sec2 driver of the file holding `loc`, or -1 (other drivers, errors).
+int posix_descriptor(hid_t loc) {
+  const hid_t file = H5Iget_file_id(loc);
+  if (file < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return -1;
+  }
+  int fd = -1;
+  const hid_t fapl = H5Fget_access_plist(file);
+  if (fapl >= 0) {
+    void* handle = nullptr;
+    if (H5Pget_driver(fapl) == H5FD_SEC2 && H5Fget_vfd_handle(file, fapl, &handle) >= 0 &&
+        handle != nullptr) {
+      fd = *static_cast<int*>(handle);
+    }
+    H5Pclose(fapl);
+  }
+  H5Fclose(file);  // releases the extra reference only
+  H5Eclear2(H5E_DEFAULT);
+  return fd;
+}
+
+/// True when the file holding `loc` was detached after a write failure.
+bool is_detached(hid_t loc) {
+  const int fd = posix_descriptor(loc);
+  if (fd < 0) return false;
+  std::array<char, 256> target{};
+  const std::string link = "/proc/self/fd/" + std::to_string(fd);
+  const ssize_t n = ::readlink(link.c_str(), target.data(), target.size() - 1);
+  return n > 0 &&
+         std::string_view(target.data(), static_cast<std::size_t>(n)).find(kDetachedName) !=
+             std::string_view::npos;
+}
+
+/// Points the file holding `loc` at an anonymous in-memory file (see above).
+void detach_file(hid_t loc) {
+  const int fd = posix_descriptor(loc);
+  if (fd < 0) return;
+  const int mem = ::memfd_create(kDetachedName, MFD_CLOEXEC);
+  if (mem < 0) return;  // the close may then fail as before; nothing better is possible
+  ::dup2(mem, fd);
+  ::close(mem);
+}
+
 // Every HDF5 API call clears the error stack on entry, so the stack text is taken before the
 // location is formatted (which calls H5Iget_name / H5Fget_name).
+[[noreturn]] void raise(const ErrorStack& stack, const std::string& message) {
+  if (stack.corruption) {
+    throw Hdf5CorruptionError(message + " (checksum mismatch: the stored data are corrupted)");
+  }
+  throw Hdf5Error(message);
+}
+
 [[noreturn]] void fail_path(const std::string& what, const std::string& path) {
-  const std::string stack = error_stack_text();
-  throw Hdf5Error(what + " '" + path + "': " + stack);
+  const ErrorStack stack = take_error_stack();
+  raise(stack, what + " '" + path + "': " + stack.text);
+}
+
+/// Message tail for a write failure: the file on disk is incomplete from now on.
+std::string after_write_failure(hid_t loc, const ErrorStack& stack) {
+  if (!stack.write_error) return "";
+  detach_file(loc);
+  return " (the file is incomplete; it accepts no further writes)";
 }
 
 [[noreturn]] void fail(const std::string& what, hid_t loc, const std::string& name = "") {
-  const std::string stack = error_stack_text();
-  throw Hdf5Error(what + " '" + where(loc, name) + "': " + stack);
+  const ErrorStack stack = take_error_stack();
+  const std::string tail = after_write_failure(loc, stack);
+  raise(stack, what + " '" + where(loc, name) + "': " + stack.text + tail);
 }
 
 [[noreturn]] void fail_attr(const std::string& what, hid_t loc, const std::string& name) {
-  const std::string stack = error_stack_text();
-  throw Hdf5Error(what + " '" + where(loc) + "@" + name + "': " + stack);
+  const ErrorStack stack = take_error_stack();
+  const std::string tail = after_write_failure(loc, stack);
+  raise(stack, what + " '" + where(loc) + "@" + name + "': " + stack.text + tail);
+}
+
+/// Throws when the file holding `loc` was detached by an earlier write failure.
+void require_writable(hid_t loc, const std::string& name = "") {
+  if (is_detached(loc)) {
+    throw Hdf5Error("cannot write '" + where(loc, name) +
+                    "': an earlier write to this file failed and the file is incomplete");
+  }
 }
 
 template <typename T>
@@ -235,6 +350,7 @@ std::vector<std::string> read_strings(hid_t stored, hid_t space, std::size_t cou
 
 void write_attr(hid_t loc, const std::string& name, hid_t ftype, hid_t mtype,
                 const std::vector<hsize_t>& dims, const void* data) {
+  require_writable(loc);
   if (H5Aexists(loc, name.c_str()) > 0 && H5Adelete(loc, name.c_str()) < 0) {
     fail_attr("cannot replace attribute", loc, name);
   }
@@ -332,6 +448,17 @@ void Handle::close() {
   if (id_ < 0) return;
   const ErrorGuard guard;
   const hid_t id = std::exchange(id_, -1);
+  // Flush before closing: a write failure then happens here, where the file can still be
+  // detached (see detach_file), and never inside the close, which HDF5 1.10 cannot recover from.
+  std::string flush_error;
+  const herr_t flushed = kind_ == Kind::kFile      ? H5Fflush(id, H5F_SCOPE_LOCAL)
+                         : kind_ == Kind::kDataset ? H5Dflush(id)
+                                                   : herr_t{0};
+  if (flushed < 0) {
+    const ErrorStack stack = take_error_stack();
+    if (stack.write_error) detach_file(id);
+    flush_error = "cannot flush '" + where(id) + "' before closing it: " + stack.text;
+  }
   herr_t status = 0;
   switch (kind_) {
     case Kind::kFile:
@@ -345,6 +472,7 @@ void Handle::close() {
       break;
   }
   if (status < 0) throw Hdf5Error("cannot close HDF5 object: " + error_stack_text());
+  if (!flush_error.empty()) throw Hdf5Error(flush_error);
 }
 
 // ---- Object: attributes ---------------------------------------------------------------------
@@ -508,6 +636,7 @@ DType Dataset::dtype() const {
 template <typename T>
 void Dataset::write(std::span<const T> data) const {
   const ErrorGuard guard;
+  require_writable(id());
   const Temp space(H5Dget_space(id()), H5Sclose);
   const auto dims = space_dims(space.get());
   if (product(dims) != data.size()) {
@@ -537,6 +666,7 @@ std::vector<T> Dataset::read() const {
 template <typename T>
 void Dataset::append(std::span<const T> data) const {
   const ErrorGuard guard;
+  require_writable(id());
   auto dims = [&] {
     const Temp space(H5Dget_space(id()), H5Sclose);
     return space_dims(space.get());
@@ -628,6 +758,7 @@ template std::vector<std::uint8_t> Dataset::read_row<std::uint8_t>(std::uint64_t
 
 Group Group::create_group(const std::string& name) const {
   const ErrorGuard guard;
+  require_writable(id(), name);
   const Temp lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   H5Pset_create_intermediate_group(lcpl.get(), 1);
   const hid_t g = H5Gcreate2(id(), name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT);
@@ -709,6 +840,7 @@ Dataset Group::create_dataset(const std::string& name, DType type,
                               const std::vector<std::uint64_t>& shape,
                               const DatasetOptions& options) const {
   const ErrorGuard guard;
+  require_writable(id(), name);
   const std::vector<hsize_t> dims(shape.begin(), shape.end());
   std::vector<hsize_t> maxdims = dims;
   if (options.extendible) {
@@ -723,11 +855,16 @@ Dataset Group::create_dataset(const std::string& name, DType type,
   if (!space.ok()) fail("cannot create dataspace for", id(), name);
   const Temp dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   std::vector<hsize_t> chunk(options.chunk.begin(), options.chunk.end());
-  if (chunk.empty() && (options.extendible || options.deflate > 0) && !dims.empty()) {
+  // A fixed dataset without elements cannot be chunked (chunks must fit in the maximum shape),
+  // and has nothing to checksum.
+  const bool checksum = options.checksum && (options.extendible || product(dims) > 0);
+  if (chunk.empty() && (options.extendible || options.deflate > 0 || checksum) && !dims.empty()) {
     chunk = dims;
     for (auto& c : chunk) c = std::max<hsize_t>(c, 1);
     const std::uint64_t row_bytes = product(chunk, 1) * element_size(type);
-    chunk[0] = std::max<hsize_t>(1, kTargetChunkBytes / std::max<std::uint64_t>(row_bytes, 1));
+    const std::uint64_t target =
+        (options.extendible || options.deflate > 0) ? kTargetChunkBytes : kFixedChunkBytes;
+    chunk[0] = std::max<hsize_t>(1, target / std::max<std::uint64_t>(row_bytes, 1));
     if (!options.extendible) chunk[0] = std::min<hsize_t>(chunk[0], std::max<hsize_t>(dims[0], 1));
   }
   if (!chunk.empty()) {
@@ -741,6 +878,9 @@ Dataset Group::create_dataset(const std::string& name, DType type,
   if (options.deflate > 0 &&
       H5Pset_deflate(dcpl.get(), static_cast<unsigned>(options.deflate)) < 0) {
     fail("cannot set deflate for", id(), name);
+  }
+  if (checksum && (dims.empty() || H5Pset_fletcher32(dcpl.get()) < 0)) {
+    fail("cannot set the Fletcher-32 checksum for", id(), name);
   }
   const Temp lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   H5Pset_create_intermediate_group(lcpl.get(), 1);
@@ -784,14 +924,21 @@ template Dataset Group::write_dataset<std::uint8_t>(const std::string&,
                                                     std::vector<std::uint64_t>,
                                                     const DatasetOptions&) const;
 
-Dataset Group::write_string_dataset(const std::string& name, const std::string& text) const {
+Dataset Group::write_string_dataset(const std::string& name, const std::string& text,
+                                    bool checksum) const {
   const ErrorGuard guard;
+  require_writable(id(), name);
   const Temp type = fixed_string_type(text.size());
-  const Temp space(H5Screate(H5S_SCALAR), H5Sclose);
+  const hsize_t one = 1;
+  const Temp space(checksum ? H5Screate_simple(1, &one, nullptr) : H5Screate(H5S_SCALAR), H5Sclose);
+  const Temp dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (checksum && (H5Pset_chunk(dcpl.get(), 1, &one) < 0 || H5Pset_fletcher32(dcpl.get()) < 0)) {
+    fail("cannot set the Fletcher-32 checksum for", id(), name);
+  }
   const Temp lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   H5Pset_create_intermediate_group(lcpl.get(), 1);
   const hid_t d =
-      H5Dcreate2(id(), name.c_str(), type.get(), space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT);
+      H5Dcreate2(id(), name.c_str(), type.get(), space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT);
   if (d < 0) fail("cannot create dataset", id(), name);
   Dataset ds(d);
   std::vector<char> buf(std::max<std::size_t>(text.size(), 1), '\0');
@@ -816,6 +963,7 @@ Dataset Group::write_scalar(const std::string& name, double value) const {
 
 void Group::hard_link(const std::string& target, const std::string& new_name) const {
   const ErrorGuard guard;
+  require_writable(id(), new_name);
   if (H5Lcreate_hard(id(), target.c_str(), id(), new_name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0) {
     fail("cannot hard-link " + target + " as", id(), new_name);
   }
@@ -823,12 +971,61 @@ void Group::hard_link(const std::string& target, const std::string& new_name) co
 
 // ---- File ---------------------------------------------------------------------------------
 
+namespace {
+/// Bytes written to a new file before HDF5 creates it: more than HDF5's first write (superblock
+/// and root group, about 1 KiB).
+constexpr std::size_t kCreateProbeBytes = 8192;
+
+/// Creates (truncates) `path` and writes kCreateProbeBytes to it with checked POSIX calls. HDF5
+/// 1.10 leaks internal state when the first write of H5Fcreate fails (library shutdown then
+/// prints "infinite loop closing library"), so a full disk or a missing directory is reported
+/// here, before HDF5 touches the file; H5Fcreate then truncates the file and reuses the space.
+void probe_new_file(const std::string& path) {
+  const auto error = [&](int err) {
+    return Hdf5Error("cannot create HDF5 file '" + path + "': " + std::strerror(err));
+  };
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw error(errno);
+  const std::array<char, kCreateProbeBytes> zeros{};
+  std::size_t done = 0;
+  while (done < zeros.size()) {
+    const ssize_t n = ::write(fd, zeros.data() + done, zeros.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      ::close(fd);
+      ::unlink(path.c_str());
+      throw error(err);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(path.c_str());
+    throw error(err);
+  }
+}
+}  // namespace
+
 File File::create(const std::string& path) {
+  probe_new_file(path);
   const ErrorGuard guard;
   const Temp fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
   const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
   if (f < 0) fail_path("cannot create HDF5 file", path);
+  return File(f);
+}
+
+File File::create_in_memory(const std::string& name) {
+  const ErrorGuard guard;
+  const Temp fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  if (H5Pset_fapl_core(fapl.get(), kCoreIncrement, 0) < 0) {
+    fail_path("cannot set up an in-memory HDF5 file for", name);
+  }
+  const hid_t f = H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
+  if (f < 0) fail_path("cannot create in-memory HDF5 file", name);
   return File(f);
 }
 
@@ -847,7 +1044,20 @@ File File::open(const std::string& path, FileMode mode) {
 
 void File::flush() const {
   const ErrorGuard guard;
+  require_writable(id());
   if (H5Fflush(id(), H5F_SCOPE_GLOBAL) < 0) fail("cannot flush HDF5 file", id());
+}
+
+std::vector<std::byte> File::image() const {
+  flush();
+  const ErrorGuard guard;
+  const ssize_t size = H5Fget_file_image(id(), nullptr, 0);
+  if (size < 0) fail("cannot get the image of HDF5 file", id());
+  std::vector<std::byte> bytes(static_cast<std::size_t>(size));
+  if (size > 0 && H5Fget_file_image(id(), bytes.data(), bytes.size()) != size) {
+    fail("cannot copy the image of HDF5 file", id());
+  }
+  return bytes;
 }
 
 bool is_hdf5(const std::string& path) {

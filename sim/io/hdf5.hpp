@@ -8,9 +8,18 @@
 /// int64, uint64); n-D datasets of double / int64 / int32 / uint8; extendible chunked datasets
 /// (first dimension unlimited) with append and optional deflate; hard links.
 ///
-/// Errors: every failing HDF5 call throws Hdf5Error whose message names the operation, the object
-/// path and the innermost messages of the HDF5 error stack. HDF5's automatic error printing to
-/// stderr is switched off for the duration of each call into this layer and restored afterwards.
+/// Errors: every failing HDF5 call throws Hdf5Error whose message names the operation, the file,
+/// the object path and the innermost messages of the HDF5 error stack (for a full disk: the
+/// errno text "No space left on device"). HDF5's automatic error printing to stderr is switched
+/// off for the duration of each call into this layer and restored afterwards, so the layer's
+/// exception is the one report of an error. A checksum mismatch on read (Fletcher-32 of the data,
+/// or the checksums of the file's metadata) throws the subclass Hdf5CorruptionError.
+///
+/// Write failures: after a low-level write to a file fails, the file is detached from the disk
+/// (see hdf5.cpp): the exception reports the failure, every identifier can still be released
+/// without error (no crash or "infinite loop closing library" at exit, which HDF5 1.10 produces
+/// when a close fails), and any later write to that file throws Hdf5Error.
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
@@ -23,6 +32,12 @@ namespace granular::io::h5 {
 class Hdf5Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// Stored data or metadata whose checksum does not match on read: the file is corrupted.
+class Hdf5CorruptionError : public Hdf5Error {
+ public:
+  using Hdf5Error::Hdf5Error;
 };
 
 /// Element types supported for datasets. The file type is the little-endian IEEE / two's
@@ -107,6 +122,10 @@ struct DatasetOptions {
   std::vector<std::uint64_t> chunk;
   /// Deflate (gzip) level 1..9; 0 = no compression. Lossless, so exactness is kept.
   int deflate = 0;
+  /// Fletcher-32 checksum of every chunk (implies chunking; without a chunk shape a fixed
+  /// dataset gets chunks of about 1 MiB). Reading a chunk whose checksum does not match throws
+  /// Hdf5CorruptionError. Datasets without elements stay contiguous: there is nothing to check.
+  bool checksum = false;
 };
 
 class Dataset : public Object {
@@ -163,8 +182,10 @@ class Group : public Object {
   Dataset write_dataset(const std::string& name, std::span<const T> data,
                         std::vector<std::uint64_t> shape = {},
                         const DatasetOptions& options = {}) const;
-  /// Scalar fixed-length string dataset (for texts too large for an attribute).
-  Dataset write_string_dataset(const std::string& name, const std::string& text) const;
+  /// Fixed-length string dataset (for texts too large for an attribute): scalar, or with
+  /// `checksum` a one-element chunked dataset under Fletcher-32 (read_string reads both).
+  Dataset write_string_dataset(const std::string& name, const std::string& text,
+                               bool checksum = false) const;
   /// Scalar int64 / double dataset.
   Dataset write_scalar(const std::string& name, std::int64_t value) const;
   Dataset write_scalar(const std::string& name, double value) const;
@@ -182,10 +203,16 @@ class File : public Group {
   /// Creates (truncating) a file. Superblock version >= 2 (libver bounds v18..latest), as H5MD
   /// recommends.
   [[nodiscard]] static File create(const std::string& path);
+  /// Creates a file that lives in memory only (HDF5 core driver, no backing store); `name`
+  /// appears in messages. image() returns its bytes, to be written by the caller (e.g. with
+  /// write_file_atomically): nothing this file does can fail on a full disk.
+  [[nodiscard]] static File create_in_memory(const std::string& name);
   /// Opens an existing file; throws Hdf5Error naming the path when it is missing or not HDF5.
   [[nodiscard]] static File open(const std::string& path, FileMode mode = FileMode::kReadOnly);
   /// Flushes all buffers of the file to the operating system.
   void flush() const;
+  /// The complete file as bytes (flushes first), e.g. of a file from create_in_memory.
+  [[nodiscard]] std::vector<std::byte> image() const;
 
  private:
   explicit File(std::int64_t id) : Group(id, Handle::Kind::kFile) {}

@@ -2,7 +2,7 @@
 # The H5MD and checkpoint tests read files back with the plain HDF5 C API, hence hdf5::hdf5.
 granular_add_test(test_io_hdf5
   SOURCES test_hdf5.cpp
-  LIBS granular::io
+  LIBS granular::io hdf5::hdf5
   LABELS unit)
 granular_add_test(test_io_checkpoint
   SOURCES test_checkpoint.cpp

@@ -2,15 +2,20 @@
 /// @file io_test_util.hpp
 /// Shared helpers of the tests/io tests: a per-test scratch directory, deterministic states,
 /// bitwise comparison of doubles.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/mount.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -88,6 +93,70 @@ inline std::string fill_file_system(const std::filesystem::path& dir) {
   }
   std::fclose(f);
   return filler;
+}
+
+/// Descriptor under which this process has `path` open (-1 when it has not).
+inline int descriptor_of(const std::string& path) {
+  const std::string want = std::filesystem::weakly_canonical(path).string();
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+    std::error_code ec;
+    if (std::filesystem::read_symlink(entry.path(), ec).string() == want) {
+      return std::stoi(entry.path().filename().string());
+    }
+  }
+  return -1;
+}
+
+/// Points descriptor `fd` at /dev/full: from now on every write through it fails with ENOSPC,
+/// as on a full disk, wherever the test runs.
+inline bool make_writes_fail(int fd) {
+  const int full = ::open("/dev/full", O_WRONLY);
+  if (full < 0 || fd < 0) return false;
+  const bool ok = ::dup2(full, fd) == fd;
+  ::close(full);
+  return ok;
+}
+
+/// Result of run_in_child: how the child ended and what it wrote to stderr.
+struct ChildResult {
+  int status = 0;
+  std::string err;
+  [[nodiscard]] bool exited_with(int code) const {
+    return WIFEXITED(status) && WEXITSTATUS(status) == code;
+  }
+  [[nodiscard]] std::string describe() const {
+    std::string s = WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
+                                        : "exit code " + std::to_string(WEXITSTATUS(status));
+    return s + "; stderr:\n" + err;
+  }
+};
+
+/// Runs `body` (returning the exit code) in a forked child and ends the child with std::exit,
+/// so that HDF5's library shutdown (an atexit handler) runs there: a crash or a complaint of the
+/// shutdown shows in the result instead of killing the test binary.
+template <typename F>
+ChildResult run_in_child(const std::filesystem::path& dir, F&& body) {
+  const std::string log = (dir / "child_stderr.txt").string();
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (std::freopen(log.c_str(), "w", stderr) == nullptr) std::_Exit(98);
+    int code = 99;
+    try {
+      code = body();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "unexpected exception: %s\n", e.what());
+      code = 97;
+    }
+    std::exit(code);
+  }
+  ChildResult r;
+  ::waitpid(pid, &r.status, 0);
+  std::ifstream in(log);
+  std::ostringstream text;
+  text << in.rdbuf();
+  r.err = text.str();
+  return r;
 }
 
 /// Deterministic particle state with all fields filled (seed fixed by the caller).

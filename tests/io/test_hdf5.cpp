@@ -2,8 +2,10 @@
 /// Unit tests of the RAII layer over the HDF5 C API (sim/io/hdf5.hpp). Tier: unit. All
 /// comparisons are exact: the layer must round-trip values without conversion.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 
@@ -188,6 +190,91 @@ TEST(Hdf5, OpenErrorsNameThePathAndPrintNothing) {
   EXPECT_FALSE(h5::is_hdf5(missing));
   EXPECT_FALSE(h5::is_hdf5(text));
   EXPECT_TRUE(h5::is_hdf5(dir.file("ok.h5")));
+}
+
+// ---- write failures -------------------------------------------------------------------------
+
+/// Writes rows into `path` after making every write to it fail; returns the child's exit code:
+/// 0 when the failure was reported naming the file and the errno text, later writes were
+/// refused, and every HDF5 identifier was released.
+int write_after_failure(const std::string& path, bool already_full) {
+  std::string message;
+  {
+    const auto f = h5::File::create(path);
+    h5::DatasetOptions series;
+    series.extendible = true;
+    const auto d = f.create_dataset("x", DType::kFloat64, {0, 3}, series);
+    const auto g = f.create_group("g");
+    if (!already_full && !test::make_writes_fail(test::descriptor_of(path))) return 2;
+    const std::vector<double> rows(3 * 4000, 0.5);
+    try {
+      for (int k = 0; k < 100; ++k) {
+        d.append(std::span<const double>(rows));
+        f.flush();
+      }
+      return 3;  // a full disk went unnoticed
+    } catch (const h5::Hdf5Error& e) {
+      message = e.what();
+    }
+    if (message.find(path) == std::string::npos) return 4;
+    if (message.find("No space left on device") == std::string::npos) return 5;
+    for (int k = 0; k < 4; ++k) {  // every later write is refused
+      try {
+        if (k == 0) d.append(std::span<const double>(rows));
+        if (k == 1) g.set_attr("a", 1.0);
+        if (k == 2) static_cast<void>(f.create_group("h"));
+        if (k == 3) f.flush();
+        return 6 + k;
+      } catch (const h5::Hdf5Error&) {  // NOLINT(bugprone-empty-catch): expected
+      }
+    }
+  }  // every handle is closed here, without an exception escaping a destructor
+  if (H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL) != 0) return 10;
+  std::fprintf(stderr, "%s\n", message.c_str());
+  return 0;
+}
+
+void expect_clean_failure(const test::ChildResult& r, const std::string& path) {
+  EXPECT_TRUE(r.exited_with(0)) << r.describe();
+  EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("infinite loop"), std::string::npos) << r.err;
+}
+
+TEST(Hdf5, InjectedWriteFailureIsReportedAndShutdownIsClean) {
+  const ScratchDir dir;
+  const std::string path = dir.file("full.h5");
+  expect_clean_failure(
+      test::run_in_child(dir.path(), [&] { return write_after_failure(path, false); }), path);
+}
+
+TEST(Hdf5, FullTmpfsIsReportedAndShutdownIsClean) {
+  const test::SmallTmpfs fs("400k");
+  if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+  const ScratchDir dir;  // the child's stderr log lives outside the full file system
+  const std::string path = fs.file("full.h5");
+  expect_clean_failure(
+      test::run_in_child(dir.path(), [&] { return write_after_failure(path, true); }), path);
+}
+
+TEST(Hdf5, CreateOnFullFileSystemIsReported) {
+  const test::SmallTmpfs fs("64k");
+  if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+  const ScratchDir dir;
+  const std::string path = fs.file("new.h5");
+  test::fill_file_system(fs.path());
+  const auto r = test::run_in_child(dir.path(), [&] {
+    try {
+      const auto f = h5::File::create(path);
+      static_cast<void>(f.create_group("a"));
+      f.flush();
+      return 3;
+    } catch (const h5::Hdf5Error& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+    }
+    return H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL) == 0 ? 0 : 10;
+  });
+  expect_clean_failure(r, path);
 }
 
 }  // namespace
