@@ -1,22 +1,25 @@
 /// @file checkpoint.cpp
 #include "sim/io/checkpoint.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
+#include <algorithm>
 #include <array>
 #include <filesystem>
 #include <span>
 #include <system_error>
 #include <utility>
 
-#include "sim/io/hdf5.hpp"
+#include "sim/io/atomic_file.hpp"
 #include "sim/io/flatten.hpp"
+#include "sim/io/hdf5.hpp"
 
 namespace granular::io {
 namespace {
 
 constexpr const char* kFormatName = "granular-checkpoint";
+/// Oldest format this build reads (version 1: no checksums, no manifests, no particle count).
+constexpr std::int64_t kOldestReadableVersion = 1;
+constexpr const char* kManifestNames = "names";
+constexpr const char* kManifestLengths = "lengths";
 
 /// The counters, by name, in file order (one table instead of seven copies of the same code).
 constexpr std::array<std::pair<const char*, std::int64_t core::EngineCounters::*>, 7> kCounters = {{
@@ -38,7 +41,7 @@ void check_name(const std::string& kind, const std::string& name) {
   }
 }
 
-void check_state(const core::ParticleState& s) {
+void check_array_lengths(const core::ParticleState& s) {
   const std::size_t n = s.size();
   const auto bad = [&](const std::string& field, std::size_t got) {
     throw std::invalid_argument("checkpoint state: '" + field + "' has " + std::to_string(got) +
@@ -51,60 +54,64 @@ void check_state(const core::ParticleState& s) {
   if (!s.le_shift_x.empty() && s.le_shift_x.size() != n) bad("le_shift_x", s.le_shift_x.size());
 }
 
-/// fsync of a file or directory; a failure is an I/O error worth reporting.
-void sync_path(const std::string& path, bool directory) {
-  const int fd = ::open(path.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
-  if (fd < 0) {
-    throw std::system_error(errno, std::generic_category(), "cannot open '" + path + "' to sync");
-  }
-  const int rc = ::fsync(fd);
-  const int err = errno;
-  ::close(fd);
-  if (rc != 0) throw std::system_error(err, std::generic_category(), "fsync '" + path + "'");
+/// Every dataset of a checkpoint carries a Fletcher-32 checksum.
+h5::DatasetOptions checked() {
+  h5::DatasetOptions o;
+  o.checksum = true;
+  return o;
 }
 
-void write_file(const std::string& path, const CheckpointData& data) {
+/// Named arrays of one group, each under its checksum, plus the manifest (names and lengths).
+template <typename T>
+void write_named(const h5::Group& g, const std::map<std::string, std::vector<T>>& arrays) {
+  std::vector<std::string> names;
+  std::vector<std::int64_t> lengths;
+  for (const auto& [name, values] : arrays) {
+    g.write_dataset(name, std::span<const T>(values), {}, checked());
+    names.push_back(name);
+    lengths.push_back(static_cast<std::int64_t>(values.size()));
+  }
+  g.set_attr(kManifestNames, std::span<const std::string>(names));
+  g.set_attr(kManifestLengths, std::span<const std::int64_t>(lengths));
+}
+
+/// Builds the checkpoint as an HDF5 file in memory: no HDF5 call touches the disk (so a full
+/// disk cannot make one fail), and the file is complete and closed before its bytes go to
+/// write_file_atomically, where every write is checked.
+void build_in_memory(const std::string& path, const CheckpointData& data, h5::MemoryImage& image) {
   const core::ParticleState& s = data.state;
   const std::uint64_t n = s.size();
-  h5::File file = h5::File::create(path);
+  h5::File file = h5::File::create_in_memory(path, image);
   file.set_attr("format", kFormatName);
   file.set_attr("format_version", kCheckpointFormatVersion);
 
   const h5::Group meta = file.create_group("meta");
   meta.set_attr("engine", data.engine);
   meta.set_attr("code_version", data.code_version);
-  meta.write_string_dataset("scene_toml", data.scene_toml);
-  meta.write_string_dataset("rng_state", data.rng_state);
+  meta.write_string_dataset("scene_toml", data.scene_toml, true);
+  meta.write_string_dataset("rng_state", data.rng_state, true);
 
   const h5::Group state = file.create_group("state");
   state.set_attr("time", s.time);
   state.set_attr("shear_rate", s.box.shear_rate);
   state.set_attr("le_offset", s.box.le_offset);
+  state.set_attr("particle_count", static_cast<std::int64_t>(n));
   const std::array<double, 3> box = {s.box.length[0], s.box.length[1], s.box.length[2]};
-  state.write_dataset("box_length", std::span<const double>(box));
-  state.write_dataset("x", std::span<const double>(flatten(s.x)), {n, 3});
-  state.write_dataset("v", std::span<const double>(flatten(s.v)), {n, 3});
-  state.write_dataset("omega", std::span<const double>(flatten(s.omega)), {s.omega.size(), 3});
-  state.write_dataset("image", std::span<const std::int32_t>(flatten(s.image)), {n, 3});
-  state.write_dataset("le_shift_x", std::span<const double>(s.le_shift_x));
-  state.write_dataset("species", std::span<const std::uint8_t>(s.species));
+  state.write_dataset("box_length", std::span<const double>(box), {}, checked());
+  state.write_dataset("x", std::span<const double>(flatten(s.x)), {n, 3}, checked());
+  state.write_dataset("v", std::span<const double>(flatten(s.v)), {n, 3}, checked());
+  state.write_dataset("omega", std::span<const double>(flatten(s.omega)), {s.omega.size(), 3},
+                      checked());
+  state.write_dataset("image", std::span<const std::int32_t>(flatten(s.image)), {n, 3}, checked());
+  state.write_dataset("le_shift_x", std::span<const double>(s.le_shift_x), {}, checked());
+  state.write_dataset("species", std::span<const std::uint8_t>(s.species), {}, checked());
 
   const h5::Group counters = file.create_group("counters");
   for (const auto& [name, member] : kCounters) counters.set_attr(name, data.counters.*member);
 
-  const h5::Group real = file.create_group("restart_extra/real");
-  for (const auto& [name, values] : data.extra.real) {
-    real.write_dataset(name, std::span<const double>(values));
-  }
-  const h5::Group integer = file.create_group("restart_extra/integer");
-  for (const auto& [name, values] : data.extra.integer) {
-    integer.write_dataset(name, std::span<const std::int64_t>(values));
-  }
-  const h5::Group acc = file.create_group("accumulators");
-  for (const auto& [name, values] : data.accumulators) {
-    acc.write_dataset(name, std::span<const double>(values));
-  }
-  file.flush();
+  write_named(file.create_group("restart_extra/real"), data.extra.real);
+  write_named(file.create_group("restart_extra/integer"), data.extra.integer);
+  write_named(file.create_group("accumulators"), data.accumulators);
   file.close();
 }
 
@@ -194,13 +201,44 @@ std::vector<core::Int3> to_int3(const std::vector<std::int32_t>& flat) {
   return out;
 }
 
+/// Reads the named arrays of one group. With `manifest` (format >= 2) the group's names and
+/// lengths attributes must list exactly the datasets present, with their lengths: a dataset
+/// that was removed, added, shortened or extended after writing is reported.
 template <typename T>
 std::map<std::string, std::vector<T>> read_named(const Reader& r, const std::string& where,
-                                                 h5::DType type) {
+                                                 h5::DType type, bool manifest) {
   std::map<std::string, std::vector<T>> out;
   const h5::Group g = r.group(where);
   for (const auto& name : r.guarded(where, [&] { return g.members(); })) {
     out.emplace(name, r.array<T>(where + "/" + name, type, {}).first);
+  }
+  if (!manifest) return out;
+  const std::string names_field = where + "@" + kManifestNames;
+  const std::string lengths_field = where + "@" + kManifestLengths;
+  if (!g.has_attr(kManifestNames)) r.fail(names_field, "missing attribute");
+  if (!g.has_attr(kManifestLengths)) r.fail(lengths_field, "missing attribute");
+  const auto names = r.guarded(names_field, [&] { return g.attr_string_array(kManifestNames); });
+  const auto lengths =
+      r.guarded(lengths_field, [&] { return g.attr_int64_array(kManifestLengths); });
+  if (names.size() != lengths.size()) {
+    r.fail(lengths_field, std::to_string(lengths.size()) + " lengths for " +
+                              std::to_string(names.size()) + " names");
+  }
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const auto it = out.find(names[k]);
+    if (it == out.end()) r.fail(where + "/" + names[k], "missing dataset (listed in the manifest)");
+    if (static_cast<std::int64_t>(it->second.size()) != lengths[k]) {
+      r.fail(where + "/" + names[k], "has " + std::to_string(it->second.size()) +
+                                         " values, the manifest records " +
+                                         std::to_string(lengths[k]));
+    }
+  }
+  if (out.size() != names.size()) {
+    for (const auto& [name, values] : out) {
+      if (std::find(names.begin(), names.end(), name) == names.end()) {
+        r.fail(where + "/" + name, "dataset not listed in the manifest");
+      }
+    }
   }
   return out;
 }
@@ -208,29 +246,16 @@ std::map<std::string, std::vector<T>> read_named(const Reader& r, const std::str
 }  // namespace
 
 void write_checkpoint(const std::string& path, const CheckpointData& data) {
-  check_state(data.state);
+  check_array_lengths(data.state);
   for (const auto& [name, v] : data.extra.real) check_name("restart_extra.real", name);
   for (const auto& [name, v] : data.extra.integer) check_name("restart_extra.integer", name);
   for (const auto& [name, v] : data.accumulators) check_name("accumulator", name);
 
-  const std::string tmp = path + ".tmp";
-  try {
-    write_file(tmp, data);
-    sync_path(tmp, false);
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
-  }
-  try {
-    std::filesystem::rename(tmp, path);
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
-  }
-  const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
-  sync_path(parent.string(), true);
+  h5::MemoryImage image;
+  build_in_memory(path, data, image);
+  if (!image.complete())
+    throw h5::Hdf5Error("checkpoint '" + path + "': in-memory file not closed");
+  write_file_atomically(path, image.bytes());
 }
 
 CheckpointData read_checkpoint(const std::string& path) {
@@ -249,11 +274,13 @@ CheckpointData read_checkpoint(const std::string& path) {
     r.fail("/@format", "not a granular checkpoint (expected '" + std::string(kFormatName) + "')");
   }
   const std::int64_t version = r.attr_int64(file, "/", "format_version");
-  if (version != kCheckpointFormatVersion) {
+  if (version < kOldestReadableVersion || version > kCheckpointFormatVersion) {
     r.fail("/@format_version", "format version " + std::to_string(version) +
-                                   ", this build reads version " +
+                                   ", this build reads versions " +
+                                   std::to_string(kOldestReadableVersion) + " to " +
                                    std::to_string(kCheckpointFormatVersion));
   }
+  const bool manifest = version >= 2;
 
   CheckpointData data;
   const h5::Group meta = r.group("/meta");
@@ -271,6 +298,13 @@ CheckpointData read_checkpoint(const std::string& path) {
   if (box_n != 3) r.fail("/state/box_length", "expected 3 values");
   s.box.length = {box[0], box[1], box[2]};
   auto [x, n] = r.array<double>("/state/x", h5::DType::kFloat64, {3});
+  if (manifest) {
+    const std::int64_t count = r.attr_int64(state, "/state", "particle_count");
+    if (count < 0 || static_cast<std::uint64_t>(count) != n) {
+      r.fail("/state/x", "holds " + std::to_string(n) + " particles, /state@particle_count is " +
+                             std::to_string(count));
+    }
+  }
   s.x = to_vec3(x);
   const auto [v, nv] = r.array<double>("/state/v", h5::DType::kFloat64, {3});
   if (nv != n) r.fail("/state/v", "length differs from /state/x");
@@ -295,9 +329,10 @@ CheckpointData read_checkpoint(const std::string& path) {
     data.counters.*member = r.attr_int64(counters, "/counters", name);
   }
 
-  data.extra.real = read_named<double>(r, "/restart_extra/real", h5::DType::kFloat64);
-  data.extra.integer = read_named<std::int64_t>(r, "/restart_extra/integer", h5::DType::kInt64);
-  data.accumulators = read_named<double>(r, "/accumulators", h5::DType::kFloat64);
+  data.extra.real = read_named<double>(r, "/restart_extra/real", h5::DType::kFloat64, manifest);
+  data.extra.integer =
+      read_named<std::int64_t>(r, "/restart_extra/integer", h5::DType::kInt64, manifest);
+  data.accumulators = read_named<double>(r, "/accumulators", h5::DType::kFloat64, manifest);
   return data;
 }
 

@@ -6,21 +6,37 @@
 ///
 ///     /                  +format, +format_version
 ///     /meta              +engine, +code_version; scene_toml, rng_state (scalar strings)
-///     /state             +time, +shear_rate, +le_offset; box_length[3], x[N][3], v[N][3],
+///     /state             +time, +shear_rate, +le_offset, +particle_count (= N);
+///                        box_length[3], x[N][3], v[N][3],
 ///                        omega[M][3] (M = 0 or N), image[N][3] int32, le_shift_x[K] (K = 0 or N),
 ///                        species[N] uint8
 ///     /counters          +events, +collisions, +cell_crossings, +invalid_events, +regularised,
 ///                        +steps, +force_evaluations (int64)
+///     /restart_extra/real           +names[K], +lengths[K]   (manifest of the K arrays)
 ///     /restart_extra/real/<name>      float64[...]
+///     /restart_extra/integer        +names[K], +lengths[K]
 ///     /restart_extra/integer/<name>   int64[...]
+///     /accumulators                 +names[K], +lengths[K]
 ///     /accumulators/<name>            float64[...]
+///
+/// Integrity: every dataset with elements is chunked under HDF5's Fletcher-32 filter, so flipped
+/// data bytes are reported on read; the attributes and the structure live in the file's
+/// metadata, which carries HDF5's own checksums (superblock version >= 2, object header version
+/// 2). On read, every per-particle array must hold N = /state@particle_count entries (omega and
+/// le_shift_x: N or 0), and each group of named arrays must hold exactly the arrays its manifest
+/// lists, with the listed lengths (a removed, added or shortened array is an error). The values
+/// themselves (finite, inside the box, no overlaps) are checked by core::check_state
+/// (sim/core/state_check.hpp), which the caller runs with the engine's options. Version 1 files
+/// (no checksums, manifests or particle count) are still read, with the checks that apply.
 ///
 /// Doubles are stored as IEEE binary64 and read back without conversion, so every value
 /// (including NaN payloads, infinities and -0) round-trips exactly. Strings round-trip up to an
 /// embedded NUL (scene text and RNG states contain none).
 ///
-/// Writing is atomic: the file is written to `path + ".tmp"`, fsync'ed, then renamed over
-/// `path` (POSIX rename is atomic), so an interrupted write leaves the previous checkpoint intact.
+/// Writing is atomic: the file is built in memory, written to `path + ".tmp"` with every write
+/// checked, fsync'ed, then renamed over `path` (write_file_atomically), so a failed or
+/// interrupted write leaves the previous checkpoint intact and the temporary file removed (after
+/// a kill it stays behind; remove_stale_temp_files deletes it).
 #include <cstdint>
 #include <map>
 #include <stdexcept>
@@ -32,7 +48,7 @@
 
 namespace granular::io {
 
-inline constexpr std::int64_t kCheckpointFormatVersion = 1;
+inline constexpr std::int64_t kCheckpointFormatVersion = 2;
 
 /// Everything a restart needs.
 struct CheckpointData {
@@ -63,11 +79,15 @@ class CheckpointError : public std::runtime_error {
 };
 
 /// Writes `data` atomically to `path`. Throws std::invalid_argument for an inconsistent state
-/// (array lengths differ, names with '/' or empty) and h5::Hdf5Error / std::filesystem errors on
-/// I/O failure; in every failure case the previous file at `path` is left untouched.
+/// (array lengths differ, names with '/' or empty), std::system_error naming the file and the
+/// errno text on I/O failure (e.g. "write 'out/checkpoint.h5.tmp': No space left on device"),
+/// h5::Hdf5Error if HDF5 cannot build the file; in every failure case the previous file at
+/// `path` is left untouched and no temporary file remains.
 void write_checkpoint(const std::string& path, const CheckpointData& data);
 
-/// Reads a checkpoint written by write_checkpoint. Throws CheckpointError.
+/// Reads a checkpoint written by write_checkpoint (format versions 1 and 2). Throws
+/// CheckpointError naming the file and the field for a missing, malformed or inconsistent field
+/// and for corrupted data (checksum mismatch).
 [[nodiscard]] CheckpointData read_checkpoint(const std::string& path);
 
 }  // namespace granular::io

@@ -11,6 +11,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -30,8 +31,6 @@ constexpr std::uint64_t kTargetChunkBytes = 16 * 1024;
 /// Chunk size of fixed datasets that are chunked only for their checksum: few chunks, so the
 /// per-chunk index stays small, and a corrupted chunk still narrows the damage to 1 MiB.
 constexpr std::uint64_t kFixedChunkBytes = 1024 * 1024;
-/// Growth step of in-memory (core driver) files.
-constexpr std::size_t kCoreIncrement = 1024 * 1024;
 
 /// Switches HDF5's automatic error printing off for one scope and restores the previous handler.
 class ErrorGuard {
@@ -1017,11 +1016,80 @@ File File::create(const std::string& path) {
   return File(f);
 }
 
-File File::create_in_memory(const std::string& name) {
+// ---- in-memory files -----------------------------------------------------------------------
+//
+// The core driver keeps the file in one buffer that it grows by `increment` bytes per extension
+// and never trims. With an increment of 1 byte the last requested size is exactly the end of
+// the file; the callbacks below grow the real allocation geometrically, so the many small
+// extensions cost amortised O(1) each. At close the driver frees the buffer: the callback then
+// copies the complete file into the MemoryImage. (H5Fget_file_image of a file still open is no
+// substitute: in 1.10 it edits the superblock flags without updating the superblock checksum.)
+
+MemoryImage::~MemoryImage() { std::free(buffer_.data); }
+
+void MemoryImage::finish(const void* data, std::size_t size) {
+  const auto* p = static_cast<const std::byte*>(data);
+  bytes_.assign(p, p + size);
+  complete_ = true;
+}
+
+namespace {
+MemoryImage::Buffer& buffer_of(void* udata) { return static_cast<MemoryImage*>(udata)->buffer(); }
+
+void* image_malloc(std::size_t size, H5FD_file_image_op_t /*op*/, void* udata) {
+  MemoryImage::Buffer& b = buffer_of(udata);
+  if (b.data != nullptr) return nullptr;  // one file per image
+  b.capacity = std::max<std::size_t>(size, 4096);
+  b.data = std::malloc(b.capacity);
+  b.size = size;
+  return b.data;
+}
+
+void* image_realloc(void* ptr, std::size_t size, H5FD_file_image_op_t /*op*/, void* udata) {
+  MemoryImage::Buffer& b = buffer_of(udata);
+  if (ptr != b.data) return nullptr;
+  if (size > b.capacity) {
+    const std::size_t capacity = std::max({size, 2 * b.capacity, std::size_t{4096}});
+    void* grown = std::realloc(b.data, capacity);
+    if (grown == nullptr) return nullptr;
+    b.data = grown;
+    b.capacity = capacity;
+  }
+  b.size = size;
+  return b.data;
+}
+
+void* image_memcpy(void* dest, const void* src, std::size_t size, H5FD_file_image_op_t /*op*/,
+                   void* /*udata*/) {
+  return std::memcpy(dest, src, size);
+}
+
+// The property lists copy the udata pointer only: the MemoryImage is owned by the caller.
+void* image_udata_copy(void* udata) { return udata; }
+herr_t image_udata_free(void* /*udata*/) { return 0; }
+
+herr_t image_free(void* ptr, H5FD_file_image_op_t op, void* udata) {
+  auto* image = static_cast<MemoryImage*>(udata);
+  MemoryImage::Buffer& b = image->buffer();
+  if (ptr != b.data) return -1;
+  if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && b.data != nullptr) image->finish(b.data, b.size);
+  std::free(b.data);
+  b = {};
+  return 0;
+}
+}  // namespace
+
+File File::create_in_memory(const std::string& name, MemoryImage& image) {
   const ErrorGuard guard;
   const Temp fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-  if (H5Pset_fapl_core(fapl.get(), kCoreIncrement, 0) < 0) {
+  // The 1.10 format: a chunked dataset of one chunk then needs no chunk index (single-chunk
+  // index); with the 1.8 format each checksummed dataset would carry a B-tree node of ~2 KiB.
+  H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST);
+  H5FD_file_image_callbacks_t callbacks = {image_malloc, image_memcpy,     image_realloc,
+                                           image_free,   image_udata_copy, image_udata_free,
+                                           &image};
+  if (H5Pset_fapl_core(fapl.get(), 1, 0) < 0 ||
+      H5Pset_file_image_callbacks(fapl.get(), &callbacks) < 0) {
     fail_path("cannot set up an in-memory HDF5 file for", name);
   }
   const hid_t f = H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
@@ -1046,18 +1114,6 @@ void File::flush() const {
   const ErrorGuard guard;
   require_writable(id());
   if (H5Fflush(id(), H5F_SCOPE_GLOBAL) < 0) fail("cannot flush HDF5 file", id());
-}
-
-std::vector<std::byte> File::image() const {
-  flush();
-  const ErrorGuard guard;
-  const ssize_t size = H5Fget_file_image(id(), nullptr, 0);
-  if (size < 0) fail("cannot get the image of HDF5 file", id());
-  std::vector<std::byte> bytes(static_cast<std::size_t>(size));
-  if (size > 0 && H5Fget_file_image(id(), bytes.data(), bytes.size()) != size) {
-    fail("cannot copy the image of HDF5 file", id());
-  }
-  return bytes;
 }
 
 bool is_hdf5(const std::string& path) {

@@ -197,6 +197,34 @@ class Group : public Object {
 
 enum class FileMode { kReadOnly, kReadWrite };
 
+/// The bytes of a file built with File::create_in_memory, complete once the file has closed
+/// (the last identifier of the file released). Must outlive the file.
+class MemoryImage {
+ public:
+  MemoryImage() = default;
+  MemoryImage(const MemoryImage&) = delete;
+  MemoryImage& operator=(const MemoryImage&) = delete;
+  ~MemoryImage();
+
+  /// True once the file has closed and bytes() holds all of it.
+  [[nodiscard]] bool complete() const { return complete_; }
+  [[nodiscard]] const std::vector<std::byte>& bytes() const { return bytes_; }
+
+  /// The buffer of the open file (managed through HDF5's file image callbacks, hdf5.cpp).
+  struct Buffer {
+    void* data = nullptr;
+    std::size_t size = 0;
+    std::size_t capacity = 0;
+  };
+  Buffer& buffer() { return buffer_; }
+  void finish(const void* data, std::size_t size);
+
+ private:
+  Buffer buffer_;
+  std::vector<std::byte> bytes_;
+  bool complete_ = false;
+};
+
 class File : public Group {
  public:
   File() = default;
@@ -204,15 +232,13 @@ class File : public Group {
   /// recommends.
   [[nodiscard]] static File create(const std::string& path);
   /// Creates a file that lives in memory only (HDF5 core driver, no backing store); `name`
-  /// appears in messages. image() returns its bytes, to be written by the caller (e.g. with
-  /// write_file_atomically): nothing this file does can fail on a full disk.
-  [[nodiscard]] static File create_in_memory(const std::string& name);
+  /// appears in messages. When the file has closed, `image` holds its bytes, to be written by
+  /// the caller (e.g. with write_file_atomically): no HDF5 call on this file touches the disk.
+  [[nodiscard]] static File create_in_memory(const std::string& name, MemoryImage& image);
   /// Opens an existing file; throws Hdf5Error naming the path when it is missing or not HDF5.
   [[nodiscard]] static File open(const std::string& path, FileMode mode = FileMode::kReadOnly);
   /// Flushes all buffers of the file to the operating system.
   void flush() const;
-  /// The complete file as bytes (flushes first), e.g. of a file from create_in_memory.
-  [[nodiscard]] std::vector<std::byte> image() const;
 
  private:
   explicit File(std::int64_t id) : Group(id, Handle::Kind::kFile) {}

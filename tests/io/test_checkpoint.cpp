@@ -4,12 +4,16 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
+#include <system_error>
 
+#include "sim/io/atomic_file.hpp"
 #include "sim/io/checkpoint.hpp"
 #include "sim/io/hdf5.hpp"
 #include "tests/io/io_test_util.hpp"
@@ -261,6 +265,197 @@ TEST(Checkpoint, MissingOrMalformedFieldsAreNamed) {
                      [&](hid_t f) {
                        replace_with_doubles(f, "/restart_extra/real/contact_history", {3, 1});
                      });
+}
+
+// ---- integrity: checksums, manifests, particle count ----------------------------------------
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// Flips one byte in the middle of the first occurrence of `pattern` in the file.
+void flip_byte_inside(const std::string& path, const std::string& pattern) {
+  std::string bytes = read_bytes(path);
+  const auto at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos) << "pattern not found in " << path;
+  ASSERT_EQ(bytes.find(pattern, at + 1), std::string::npos) << "pattern not unique";
+  bytes[at + pattern.size() / 2] = static_cast<char>(bytes[at + pattern.size() / 2] ^ 0x10);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+template <typename T>
+std::string bytes_of(const std::vector<T>& v) {
+  return {reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T)};
+}
+
+/// Reads `path` expecting a CheckpointError for `field` that reports corruption.
+void expect_corruption(const std::string& path, const std::string& field) {
+  expect_error(path, field);
+  try {
+    static_cast<void>(read_checkpoint(path));
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("corrupted"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Checkpoint, FlippedDataBytesAreReportedAsCorruption) {
+  const ScratchDir dir;
+  const CheckpointData d = make_data(64, true, true);
+  const std::string base = dir.file("base.h5");
+  write_checkpoint(base, d);
+  struct Case {
+    const char* name;
+    std::string field;
+    std::string pattern;
+  };
+  std::vector<double> x;
+  for (const auto& p : d.state.x) x.insert(x.end(), p.data(), p.data() + 3);
+  std::vector<double> v;
+  for (const auto& p : d.state.v) v.insert(v.end(), p.data(), p.data() + 3);
+  const std::vector<Case> cases = {
+      {"x.h5", "/state/x", bytes_of(x)},
+      {"v.h5", "/state/v", bytes_of(v)},
+      {"extra.h5", "/restart_extra/integer/contact_pairs",
+       bytes_of(d.extra.integer.at("contact_pairs"))},
+      {"acc.h5", "/accumulators/stress_sum", bytes_of(d.accumulators.at("stress_sum"))},
+      {"rng.h5", "/meta/rng_state", d.rng_state},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.field);
+    const std::string path = dir.file(c.name);
+    std::filesystem::copy_file(base, path);
+    flip_byte_inside(path, c.pattern);
+    expect_corruption(path, c.field);
+  }
+}
+
+TEST(Checkpoint, ArraysDifferingFromTheManifestAreRejected) {
+  const ScratchDir dir;
+  const std::string base = dir.file("base.h5");
+  write_checkpoint(base, make_data(4, true, true));
+  const auto shorten = [](const char* name, hsize_t n) {
+    return [=](hid_t f) { replace_with_doubles(f, name, {n}); };
+  };
+  // stress_sum holds 9 values, contact_history 3.
+  expect_error_after(base, dir.file("short_acc.h5"), "/accumulators/stress_sum",
+                     shorten("/accumulators/stress_sum", 8));
+  expect_error_after(base, dir.file("long_extra.h5"), "/restart_extra/real/contact_history",
+                     shorten("/restart_extra/real/contact_history", 4));
+  expect_error_after(base, dir.file("no_count.h5"), "/accumulators/count", [](hid_t f) {
+    ASSERT_GE(H5Ldelete(f, "/accumulators/count", H5P_DEFAULT), 0);
+  });
+  expect_error_after(base, dir.file("added.h5"), "/accumulators/added", [](hid_t f) {
+    const hsize_t one = 1;
+    const hid_t space = H5Screate_simple(1, &one, nullptr);
+    const hid_t d = H5Dcreate2(f, "/accumulators/added", H5T_IEEE_F64LE, space, H5P_DEFAULT,
+                               H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(d, 0);
+    H5Dclose(d);
+    H5Sclose(space);
+  });
+  expect_error_after(base, dir.file("no_manifest.h5"), "/accumulators@lengths", [](hid_t f) {
+    ASSERT_GE(H5Adelete_by_name(f, "/accumulators", "lengths", H5P_DEFAULT), 0);
+  });
+}
+
+TEST(Checkpoint, ParticleCountMustMatchEveryArray) {
+  const ScratchDir dir;
+  const std::string base = dir.file("base.h5");
+  const std::size_t n = 5;
+  write_checkpoint(base, make_data(n, true, true));
+  expect_error_after(base, dir.file("count.h5"), "/state/x", [](hid_t f) {
+    const hid_t g = H5Gopen2(f, "/state", H5P_DEFAULT);
+    const hid_t a = H5Aopen(g, "particle_count", H5P_DEFAULT);
+    const std::int64_t wrong = 6;
+    ASSERT_GE(H5Awrite(a, H5T_NATIVE_INT64, &wrong), 0);
+    H5Aclose(a);
+    H5Gclose(g);
+  });
+  expect_error_after(base, dir.file("omega.h5"), "/state/omega", [&](hid_t f) {
+    replace_with_doubles(f, "/state/omega", {n - 1, 3});
+  });
+  expect_error_after(base, dir.file("shift.h5"), "/state/le_shift_x",
+                     [&](hid_t f) { replace_with_doubles(f, "/state/le_shift_x", {n + 1}); });
+}
+
+TEST(Checkpoint, VersionOneFilesAreStillRead) {
+  // A version 1 file is a version 2 file without checksums, manifests and particle count.
+  const ScratchDir dir;
+  const std::string path = dir.file("v1.h5");
+  const CheckpointData d = make_data(7, true, true);
+  write_checkpoint(path, d);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  for (const char* g : {"/restart_extra/real", "/restart_extra/integer", "/accumulators"}) {
+    ASSERT_GE(H5Adelete_by_name(f, g, "names", H5P_DEFAULT), 0);
+    ASSERT_GE(H5Adelete_by_name(f, g, "lengths", H5P_DEFAULT), 0);
+  }
+  ASSERT_GE(H5Adelete_by_name(f, "/state", "particle_count", H5P_DEFAULT), 0);
+  const hid_t a = H5Aopen(f, "format_version", H5P_DEFAULT);
+  const std::int64_t one = 1;
+  ASSERT_GE(H5Awrite(a, H5T_NATIVE_INT64, &one), 0);
+  H5Aclose(a);
+  ASSERT_GE(H5Fclose(f), 0);
+  expect_equal(d, read_checkpoint(path));
+}
+
+TEST(Checkpoint, ReadOnlyCloseDoesNotThrow) {
+  const ScratchDir dir;
+  const std::string path = dir.file("ro.h5");
+  write_checkpoint(path, make_data(3, false, false));
+  h5::File f = h5::File::open(path);
+  EXPECT_NO_THROW(f.close());
+}
+
+// ---- write failures -------------------------------------------------------------------------
+
+/// Disarms the write-failure hook when a test ends.
+struct HookReset {
+  HookReset() = default;
+  HookReset(const HookReset&) = delete;
+  HookReset& operator=(const HookReset&) = delete;
+  ~HookReset() { detail::fail_nth_write_for_testing(0, 0); }
+};
+
+void expect_write_failure(const std::string& path, const CheckpointData& d) {
+  try {
+    write_checkpoint(path, d);
+    ADD_FAILURE() << "write_checkpoint did not throw";
+  } catch (const std::system_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ".tmp"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+}
+
+TEST(Checkpoint, InjectedWriteFailureKeepsPreviousCheckpoint) {
+  const HookReset reset;
+  const ScratchDir dir;
+  const std::string path = dir.file("checkpoint.h5");
+  const CheckpointData a = make_data(20, true, false);
+  write_checkpoint(path, a);
+  const CheckpointData big = make_data(100000, true, true);  // several low-level writes
+  for (int nth : {1, 2}) {
+    detail::fail_nth_write_for_testing(nth, ENOSPC);
+    expect_write_failure(path, big);
+    expect_equal(a, read_checkpoint(path));
+  }
+}
+
+TEST(Checkpoint, FullTmpfsKeepsPreviousCheckpoint) {
+  const test::SmallTmpfs fs("400k");
+  if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+  const std::string path = fs.file("checkpoint.h5");
+  const CheckpointData a = make_data(200, true, true);
+  write_checkpoint(path, a);
+  expect_write_failure(path, make_data(20000, true, true));  // ~2 MB
+  expect_equal(a, read_checkpoint(path));
+  // Fill the rest: even a small checkpoint fails cleanly, the previous one stays.
+  test::fill_file_system(fs.path());
+  expect_write_failure(path, make_data(100, true, true));
+  expect_equal(a, read_checkpoint(path));
 }
 
 }  // namespace
