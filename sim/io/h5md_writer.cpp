@@ -73,12 +73,49 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdHeader& header,
 
 H5mdWriter::~H5mdWriter() {
   try {
-    flush();
+    close();
   } catch (const std::exception&) {  // NOLINT(bugprone-empty-catch): destructors must not throw
   }
 }
 
-void H5mdWriter::flush() { file_.flush(); }
+void H5mdWriter::require_open() const {
+  if (!file_.valid()) throw std::logic_error("H5MD file '" + path_ + "' is already closed");
+}
+
+void H5mdWriter::flush() {
+  require_open();
+  file_.flush();
+}
+
+void H5mdWriter::close() {
+  if (!file_.valid()) return;
+  std::string first_error;
+  const auto attempt = [&](auto&& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      if (first_error.empty()) first_error = e.what();
+    }
+  };
+  attempt([&] { file_.flush(); });
+  // Datasets and groups before the file, so that the file closes last and for real.
+  for (auto& [name, e] : observables_map_) {
+    for (h5::Object* o : {static_cast<h5::Object*>(&e.step), static_cast<h5::Object*>(&e.time),
+                          static_cast<h5::Object*>(&e.value), static_cast<h5::Object*>(&e.group)}) {
+      attempt([&] { o->close(); });
+    }
+  }
+  for (h5::Dataset* d : {&step_, &time_, &position_, &velocity_, &image_, &species_, &spin_,
+                         &le_shift_, &edges_, &le_offset_}) {
+    attempt([&] { d->close(); });
+  }
+  attempt([&] { particles_.close(); });
+  attempt([&] { observables_.close(); });
+  attempt([&] { file_.close(); });
+  if (!first_error.empty()) {
+    throw h5::Hdf5Error("H5MD file '" + path_ + "' is incomplete: " + first_error);
+  }
+}
 
 void H5mdWriter::create_trajectory(const core::ParticleState& state) {
   n_ = state.size();
@@ -146,6 +183,7 @@ void H5mdWriter::create_trajectory(const core::ParticleState& state) {
 }
 
 void H5mdWriter::write_frame(const core::Sample& sample) {
+  require_open();
   const core::ParticleState& s = sample.state;
   const std::size_t n = s.size();
   if (s.v.size() != n || s.image.size() != n || s.species.size() != n ||
@@ -189,6 +227,7 @@ void H5mdWriter::on_finish(const core::Sample& sample) {
 
 H5mdWriter::Element& H5mdWriter::observable(const std::string& name,
                                             const std::vector<std::uint64_t>& shape) {
+  require_open();
   auto it = observables_map_.find(name);
   if (it != observables_map_.end()) {
     if (it->second.shape != shape) {
@@ -256,6 +295,7 @@ void H5mdWriter::write_observable(const std::string& name, std::int64_t step, do
 }
 
 void H5mdWriter::set_observable_unit(const std::string& name, const std::string& unit) {
+  require_open();
   const auto it = observables_map_.find(name);
   if (it == observables_map_.end()) {
     throw std::invalid_argument("H5MD observable '" + name + "' has no sample yet");

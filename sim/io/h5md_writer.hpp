@@ -79,7 +79,13 @@ struct H5mdOptions {
 
 /// Observer that writes an H5MD file. The run driver calls write_frame at the snapshot interval
 /// and write_observable for time series; on_finish writes the final frame (unless a frame at the
-/// same time was just written) and flushes. The file is closed by the destructor.
+/// same time was just written) and flushes; close() then releases the file and reports any
+/// failure. The destructor closes too but cannot report, so callers that need to know the file
+/// is complete call close().
+///
+/// Write failures (disk full, I/O error) throw h5::Hdf5Error naming the file and the errno text.
+/// From then on the file is incomplete: every later write throws as well, so a truncated file is
+/// never reported as written, and the writer can still be destroyed (or closed) without a crash.
 class H5mdWriter : public core::Observer {
  public:
   /// Creates (truncates) `path` and writes the metadata. Throws h5::Hdf5Error on I/O failure.
@@ -117,6 +123,10 @@ class H5mdWriter : public core::Observer {
 
   /// Flushes HDF5 buffers to the operating system.
   void flush();
+  /// Flushes and closes the file (all datasets and groups). Throws h5::Hdf5Error if anything
+  /// written so far did not reach the file; every identifier is released either way. Later
+  /// writes throw std::logic_error. Idempotent.
+  void close();
 
   [[nodiscard]] std::int64_t frames_written() const { return frames_; }
   [[nodiscard]] const std::string& path() const { return path_; }
@@ -134,6 +144,7 @@ class H5mdWriter : public core::Observer {
   };
 
   void create_trajectory(const core::ParticleState& state);
+  void require_open() const;
   Element& observable(const std::string& name, const std::vector<std::uint64_t>& shape);
 
   std::string path_;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
 
 #include "sim/io/h5md_writer.hpp"
 #include "tests/io/io_test_util.hpp"
@@ -444,6 +445,99 @@ with h5py.File(sys.argv[1], "r") as f:
   const double parsed = std::strtod(out.substr(out.find(' ') + 1).c_str(), nullptr);
   EXPECT_NE(out.find("H5PY_OK"), std::string::npos) << out;
   EXPECT_EQ(parsed, frames[1].x[0][0]) << out << " vs " << hex;
+}
+
+// ---- write failures -------------------------------------------------------------------------
+
+/// Writes frames of `n` particles into an H5MD file whose writes fail (after the first frame when
+/// `inject`, else because the file system fills up); returns 0 when the failure was reported
+/// naming the file and the errno text, every later write was refused, close() reported the
+/// incomplete file, and no HDF5 identifier was left open.
+int frames_until_failure(const std::string& path, std::size_t n, bool inject) {
+  std::string message;
+  {
+    H5mdWriter w(path, make_header());
+    core::ParticleState s = test::make_state(n, 11, true, true);
+    s.time = 1.0;
+    w.write_frame(core::Sample{s, 0, 0, true});
+    w.write_observable("T_star", 0, 1.0, 2.5);
+    if (inject && !test::make_writes_fail(test::descriptor_of(path))) return 2;
+    try {
+      for (int k = 0; k < 10000; ++k) {
+        s.time += 1.0;
+        w.write_frame(core::Sample{s, 0, 0, true});
+        w.write_observable("T_star", k, s.time, 2.5);
+      }
+      return 3;  // the failure went unnoticed
+    } catch (const h5::Hdf5Error& e) {
+      message = e.what();
+    }
+    if (message.find(path) == std::string::npos) return 4;
+    if (message.find("No space left on device") == std::string::npos) return 5;
+    s.time += 1.0;
+    try {
+      w.write_frame(core::Sample{s, 0, 0, true});
+      return 6;
+    } catch (const h5::Hdf5Error&) {  // NOLINT(bugprone-empty-catch): expected
+    }
+    try {
+      w.write_observable("T_star", 1000000, s.time, 2.5);
+      return 7;
+    } catch (const h5::Hdf5Error&) {  // NOLINT(bugprone-empty-catch): expected
+    }
+    try {
+      w.on_finish(core::Sample{s, 0, 0, true});
+      return 8;
+    } catch (const h5::Hdf5Error&) {  // NOLINT(bugprone-empty-catch): expected
+    }
+    try {
+      w.close();
+      return 9;
+    } catch (const h5::Hdf5Error& e) {
+      if (std::string(e.what()).find("incomplete") == std::string::npos) return 10;
+    }
+  }
+  if (H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL) != 0) return 11;
+  std::fprintf(stderr, "%s\n", message.c_str());
+  return 0;
+}
+
+void expect_clean_failure(const test::ChildResult& r, const std::string& path) {
+  EXPECT_TRUE(r.exited_with(0)) << r.describe();
+  EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("infinite loop"), std::string::npos) << r.err;
+}
+
+TEST(H5mdWriter, InjectedWriteFailureIsReportedAndNothingCrashes) {
+  const ScratchDir dir;
+  const std::string path = dir.file("traj.h5");
+  expect_clean_failure(
+      test::run_in_child(dir.path(), [&] { return frames_until_failure(path, 200, true); }), path);
+}
+
+TEST(H5mdWriter, FullTmpfsIsReportedAndNothingCrashes) {
+  const test::SmallTmpfs fs("400k");
+  if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+  const ScratchDir dir;
+  const std::string path = fs.file("traj.h5");
+  expect_clean_failure(
+      test::run_in_child(dir.path(), [&] { return frames_until_failure(path, 200, false); }), path);
+}
+
+TEST(H5mdWriter, CloseReleasesTheFileAndRefusesLaterWrites) {
+  const ScratchDir dir;
+  const std::string path = dir.file("closed.h5");
+  H5mdWriter w(path, make_header());
+  core::ParticleState s = test::make_state(4, 5, false, false);
+  w.write_frame(core::Sample{s, 0, 0, true});
+  w.close();
+  EXPECT_NO_THROW(w.close());
+  const FileId f = open_ro(path);  // readable while the writer object still exists
+  EXPECT_EQ(shape_of(*f, "/particles/all/position/value"), (std::vector<hsize_t>{1, 4, 3}));
+  s.time = 1.0;
+  EXPECT_THROW(w.write_frame(core::Sample{s, 0, 0, true}), std::logic_error);
+  EXPECT_THROW(w.write_observable("x", 0, 0.0, 1.0), std::logic_error);
 }
 
 }  // namespace
