@@ -3,3 +3,5 @@ foreach(t IN ITEMS block_averager layer_profiles velocity_pdf bond_order displac
                free_times structure_factor)
   granular_add_test(core_${t}_test SOURCES ${t}_test.cpp LIBS granular_core LABELS unit)
 endforeach()
+granular_add_test(core_state_check_test SOURCES state_check_test.cpp LIBS granular_core
+  LABELS unit)
