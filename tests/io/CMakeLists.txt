@@ -21,3 +21,11 @@ granular_add_test(test_io_atomic_file
   SOURCES test_atomic_file.cpp
   LIBS granular::io
   LABELS unit)
+# End to end on a full tmpfs (skips where mounting is not allowed).
+granular_add_test(test_io_cli_full_disk
+  SOURCES test_cli_full_disk.cpp
+  LIBS granular::core
+  LABELS unit)
+add_dependencies(test_io_cli_full_disk granular)
+target_compile_definitions(test_io_cli_full_disk PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GRANULAR_BINARY="$<TARGET_FILE:granular>")
