@@ -124,11 +124,6 @@ class Reader {
     throw CheckpointError(path_, field, what);
   }
 
-  [[nodiscard]] h5::Group group(const std::string& field) const {
-    if (!file_.is_group(field)) fail(field, "missing group");
-    return file_.open_group(field);
-  }
-
   template <typename F>
   auto guarded(const std::string& field, F&& f) const {
     try {
@@ -138,30 +133,47 @@ class Reader {
     }
   }
 
+  [[nodiscard]] h5::Group group(const std::string& field) const {
+    return guarded(field, [&] {
+      if (!file_.is_group(field)) fail(field, "missing group");
+      return file_.open_group(field);
+    });
+  }
+
+
+
   [[nodiscard]] std::string attr_string(const h5::Object& obj, const std::string& where,
                                         const std::string& name) const {
     const std::string field = where + "@" + name;
-    if (!obj.has_attr(name)) fail(field, "missing attribute");
-    return guarded(field, [&] { return obj.attr_string(name); });
+    return guarded(field, [&] {
+      if (!obj.has_attr(name)) fail(field, "missing attribute");
+      return obj.attr_string(name);
+    });
   }
 
   [[nodiscard]] double attr_double(const h5::Object& obj, const std::string& where,
                                    const std::string& name) const {
     const std::string field = where + "@" + name;
-    if (!obj.has_attr(name)) fail(field, "missing attribute");
-    return guarded(field, [&] { return obj.attr_double(name); });
+    return guarded(field, [&] {
+      if (!obj.has_attr(name)) fail(field, "missing attribute");
+      return obj.attr_double(name);
+    });
   }
 
   [[nodiscard]] std::int64_t attr_int64(const h5::Object& obj, const std::string& where,
                                         const std::string& name) const {
     const std::string field = where + "@" + name;
-    if (!obj.has_attr(name)) fail(field, "missing attribute");
-    return guarded(field, [&] { return obj.attr_int64(name); });
+    return guarded(field, [&] {
+      if (!obj.has_attr(name)) fail(field, "missing attribute");
+      return obj.attr_int64(name);
+    });
   }
 
   [[nodiscard]] std::string string_dataset(const std::string& field) const {
-    if (!file_.is_dataset(field)) fail(field, "missing dataset");
-    return guarded(field, [&] { return file_.open_dataset(field).read_string(); });
+    return guarded(field, [&] {
+      if (!file_.is_dataset(field)) fail(field, "missing dataset");
+      return file_.open_dataset(field).read_string();
+    });
   }
 
   /// Reads a dataset of element type `type` whose trailing dimensions are `trailing` (the first
@@ -169,8 +181,8 @@ class Reader {
   template <typename T>
   [[nodiscard]] std::pair<std::vector<T>, std::uint64_t> array(
       const std::string& field, h5::DType type, const std::vector<std::uint64_t>& trailing) const {
-    if (!file_.is_dataset(field)) fail(field, "missing dataset");
     return guarded(field, [&] {
+      if (!file_.is_dataset(field)) fail(field, "missing dataset");
       const h5::Dataset d = file_.open_dataset(field);
       if (d.dtype() != type) fail(field, "unexpected element type");
       const auto shape = d.shape();
@@ -215,8 +227,12 @@ std::map<std::string, std::vector<T>> read_named(const Reader& r, const std::str
   if (!manifest) return out;
   const std::string names_field = where + "@" + kManifestNames;
   const std::string lengths_field = where + "@" + kManifestLengths;
-  if (!g.has_attr(kManifestNames)) r.fail(names_field, "missing attribute");
-  if (!g.has_attr(kManifestLengths)) r.fail(lengths_field, "missing attribute");
+  if (!r.guarded(names_field, [&] { return g.has_attr(kManifestNames); })) {
+    r.fail(names_field, "missing attribute");
+  }
+  if (!r.guarded(lengths_field, [&] { return g.has_attr(kManifestLengths); })) {
+    r.fail(lengths_field, "missing attribute");
+  }
   const auto names = r.guarded(names_field, [&] { return g.attr_string_array(kManifestNames); });
   const auto lengths =
       r.guarded(lengths_field, [&] { return g.attr_int64_array(kManifestLengths); });

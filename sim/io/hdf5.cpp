@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cstdlib>
@@ -191,8 +192,32 @@ void detach_file(hid_t loc) {
 
 // Every HDF5 API call clears the error stack on entry, so the stack text is taken before the
 // location is formatted (which calls H5Iget_name / H5Fget_name).
+// ---- library shutdown ---------------------------------------------------------------------
+//
+// HDF5 1.10 also leaks internal blocks when it fails to load corrupted metadata; its shutdown
+// at exit then cannot finish and prints "infinite loop closing library" (after the layer has
+// already reported the corruption). The layer therefore takes over the shutdown: HDF5's own
+// exit handler is switched off before the library initialises, and the layer's handler runs
+// H5close unless corruption was seen. Every identifier is released by its owner before exit
+// either way; skipping the teardown only leaves memory for the operating system to reclaim.
+
+std::atomic<bool> g_library_damaged{false};
+
+void shut_down_library() {
+  if (!g_library_damaged.load()) H5close();
+}
+
+/// Runs before main (static initialisation of this translation unit), hence before any HDF5
+/// call. Should the library already be initialised, H5dont_atexit fails and HDF5 keeps its own
+/// handler; H5close from ours is then a no-op.
+const bool g_shutdown_registered = [] {
+  H5dont_atexit();
+  return std::atexit(shut_down_library) == 0;
+}();
+
 [[noreturn]] void raise(const ErrorStack& stack, const std::string& message) {
   if (stack.corruption) {
+    g_library_damaged.store(true);
     throw Hdf5CorruptionError(message + " (checksum mismatch: the stored data are corrupted)");
   }
   throw Hdf5Error(message);
@@ -785,10 +810,14 @@ bool Group::exists(const std::string& name) const {
   for (const auto& part : parts) {
     prefix += (prefix.empty() || prefix.back() == '/') ? part : "/" + part;
     const htri_t link = H5Lexists(id(), prefix.c_str(), H5P_DEFAULT);
-    if (link <= 0) {
-      H5Eclear2(H5E_DEFAULT);
+    if (link < 0) {
+      // Not an absent link but a failure (e.g. corrupted metadata): reported, never "missing".
+      const ErrorStack stack = take_error_stack();
+      if (stack.corruption)
+        raise(stack, "cannot look up '" + where(id(), name) + "': " + stack.text);
       return false;
     }
+    if (link == 0) return false;
   }
   const htri_t obj = H5Oexists_by_name(id(), name.c_str(), H5P_DEFAULT);
   H5Eclear2(H5E_DEFAULT);
@@ -804,7 +833,8 @@ herr_t collect_member(hid_t /*group*/, const char* name, const H5L_info_t* /*inf
 H5I_type_t type_of_member(hid_t loc, const std::string& name) {
   const hid_t obj = H5Oopen(loc, name.c_str(), H5P_DEFAULT);
   if (obj < 0) {
-    H5Eclear2(H5E_DEFAULT);
+    const ErrorStack stack = take_error_stack();
+    if (stack.corruption) raise(stack, "cannot open '" + where(loc, name) + "': " + stack.text);
     return H5I_BADID;
   }
   const H5I_type_t t = H5Iget_type(obj);

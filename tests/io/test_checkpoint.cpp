@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -329,6 +330,31 @@ TEST(Checkpoint, FlippedDataBytesAreReportedAsCorruption) {
     flip_byte_inside(path, c.pattern);
     expect_corruption(path, c.field);
   }
+}
+
+TEST(Checkpoint, CorruptedMetadataIsReportedAndShutdownIsQuiet) {
+  // The attribute name "code_version" lives in the object header of /meta, which carries a
+  // checksum; HDF5 1.10 leaks internal blocks when such a header fails to load, and its library
+  // shutdown then printed "infinite loop closing library". The child process shows the exit.
+  const ScratchDir dir;
+  const std::string path = dir.file("meta.h5");
+  write_checkpoint(path, make_data(8, true, true));
+  flip_byte_inside(path, "code_version");
+  const auto r = test::run_in_child(dir.path(), [&] {
+    try {
+      static_cast<void>(read_checkpoint(path));
+      return 3;
+    } catch (const CheckpointError& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      if (e.field() != "/meta") return 4;
+      if (std::string(e.what()).find("corrupted") == std::string::npos) return 5;
+    }
+    return 0;
+  });
+  EXPECT_TRUE(r.exited_with(0)) << r.describe();
+  EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("infinite loop"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << r.err;
 }
 
 TEST(Checkpoint, ArraysDifferingFromTheManifestAreRejected) {
