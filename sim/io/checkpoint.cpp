@@ -140,8 +140,6 @@ class Reader {
     });
   }
 
-
-
   [[nodiscard]] std::string attr_string(const h5::Object& obj, const std::string& where,
                                         const std::string& name) const {
     const std::string field = where + "@" + name;
