@@ -190,8 +190,6 @@ void detach_file(hid_t loc) {
   ::close(mem);
 }
 
-// Every HDF5 API call clears the error stack on entry, so the stack text is taken before the
-// location is formatted (which calls H5Iget_name / H5Fget_name).
 // ---- library shutdown ---------------------------------------------------------------------
 //
 // HDF5 1.10 also leaks internal blocks when it fails to load corrupted metadata; its shutdown
@@ -215,6 +213,8 @@ const bool g_shutdown_registered = [] {
   return std::atexit(shut_down_library) == 0;
 }();
 
+// Every HDF5 API call clears the error stack on entry, so the stack text is taken before the
+// location is formatted (which calls H5Iget_name / H5Fget_name).
 [[noreturn]] void raise(const ErrorStack& stack, const std::string& message) {
   if (stack.corruption) {
     g_library_damaged.store(true);

@@ -18,7 +18,12 @@
 /// Write failures: after a low-level write to a file fails, the file is detached from the disk
 /// (see hdf5.cpp): the exception reports the failure, every identifier can still be released
 /// without error (no crash or "infinite loop closing library" at exit, which HDF5 1.10 produces
-/// when a close fails), and any later write to that file throws Hdf5Error.
+/// when a close fails), and any later write to that file throws Hdf5Error. A new file is first
+/// created with a checked POSIX write, so a full disk is reported before HDF5 touches it.
+///
+/// Library shutdown: the layer replaces HDF5's exit handler by its own, which calls H5close
+/// unless corrupted metadata was read (HDF5 1.10 leaks internal blocks then and its shutdown
+/// would print "infinite loop closing library").
 #include <cstddef>
 #include <cstdint>
 #include <span>
