@@ -113,6 +113,7 @@ void build_in_memory(const std::string& path, const CheckpointData& data, h5::Me
   write_named(file.create_group("restart_extra/integer"), data.extra.integer);
   write_named(file.create_group("accumulators"), data.accumulators);
   file.close();
+  // The groups above close at return; the file (and with it the image) is complete only then.
 }
 
 /// Typed access to the fields of one open checkpoint; every failure names path and field.
@@ -294,7 +295,7 @@ CheckpointData read_checkpoint(const std::string& path) {
                                    std::to_string(kOldestReadableVersion) + " to " +
                                    std::to_string(kCheckpointFormatVersion));
   }
-  const bool manifest = version >= 2;
+  const bool format2 = version >= 2;  // manifests and particle count
 
   CheckpointData data;
   const h5::Group meta = r.group("/meta");
@@ -312,7 +313,7 @@ CheckpointData read_checkpoint(const std::string& path) {
   if (box_n != 3) r.fail("/state/box_length", "expected 3 values");
   s.box.length = {box[0], box[1], box[2]};
   auto [x, n] = r.array<double>("/state/x", h5::DType::kFloat64, {3});
-  if (manifest) {
+  if (format2) {
     const std::int64_t count = r.attr_int64(state, "/state", "particle_count");
     if (count < 0 || static_cast<std::uint64_t>(count) != n) {
       r.fail("/state/x", "holds " + std::to_string(n) + " particles, /state@particle_count is " +
@@ -343,10 +344,10 @@ CheckpointData read_checkpoint(const std::string& path) {
     data.counters.*member = r.attr_int64(counters, "/counters", name);
   }
 
-  data.extra.real = read_named<double>(r, "/restart_extra/real", h5::DType::kFloat64, manifest);
+  data.extra.real = read_named<double>(r, "/restart_extra/real", h5::DType::kFloat64, format2);
   data.extra.integer =
-      read_named<std::int64_t>(r, "/restart_extra/integer", h5::DType::kInt64, manifest);
-  data.accumulators = read_named<double>(r, "/accumulators", h5::DType::kFloat64, manifest);
+      read_named<std::int64_t>(r, "/restart_extra/integer", h5::DType::kInt64, format2);
+  data.accumulators = read_named<double>(r, "/accumulators", h5::DType::kFloat64, format2);
   return data;
 }
 
