@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -193,16 +194,29 @@ void detach_file(hid_t loc) {
 // ---- library shutdown ---------------------------------------------------------------------
 //
 // HDF5 1.10 also leaks internal blocks when it fails to load corrupted metadata; its shutdown
-// at exit then cannot finish and prints "infinite loop closing library" (after the layer has
-// already reported the corruption). The layer therefore takes over the shutdown: HDF5's own
-// exit handler is switched off before the library initialises, and the layer's handler runs
-// H5close unless corruption was seen. Every identifier is released by its owner before exit
-// either way; skipping the teardown only leaves memory for the operating system to reclaim.
+// at exit then cannot finish and prints "infinite loop closing library" to stderr, after the
+// layer has already reported the corruption. The layer therefore runs the shutdown itself:
+// HDF5's own exit handler is switched off before the library initialises, and the layer's
+// handler calls H5close, with stderr discarded for the duration when corruption was seen (the
+// teardown then frees what it can and its complaint about the rest is noise). Every identifier
+// is released by its owner before exit either way.
 
 std::atomic<bool> g_library_damaged{false};
 
 void shut_down_library() {
-  if (!g_library_damaged.load()) H5close();
+  if (!g_library_damaged.load()) {
+    H5close();
+    return;
+  }
+  std::fflush(stderr);
+  const int saved = ::dup(STDERR_FILENO);
+  const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+  if (saved >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+  H5close();
+  std::fflush(stderr);
+  if (saved >= 0 && null >= 0) ::dup2(saved, STDERR_FILENO);
+  if (null >= 0) ::close(null);
+  if (saved >= 0) ::close(saved);
 }
 
 /// Runs before main (static initialisation of this translation unit), hence before any HDF5

@@ -21,9 +21,9 @@
 /// when a close fails), and any later write to that file throws Hdf5Error. A new file is first
 /// created with a checked POSIX write, so a full disk is reported before HDF5 touches it.
 ///
-/// Library shutdown: the layer replaces HDF5's exit handler by its own, which calls H5close
-/// unless corrupted metadata was read (HDF5 1.10 leaks internal blocks then and its shutdown
-/// would print "infinite loop closing library").
+/// Library shutdown: the layer replaces HDF5's exit handler by its own, which calls H5close and,
+/// after corrupted metadata was read (HDF5 1.10 leaks internal blocks then and its shutdown
+/// prints "infinite loop closing library"), discards HDF5's stderr output meanwhile.
 #include <cstddef>
 #include <cstdint>
 #include <span>

@@ -3,11 +3,17 @@
 /// comparison is bitwise: a restart must continue the run exactly. Seeds are fixed.
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
 
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -332,29 +338,61 @@ TEST(Checkpoint, FlippedDataBytesAreReportedAsCorruption) {
   }
 }
 
+/// Child role of CorruptedMetadataIsReportedAndShutdownIsQuiet: reads the corrupted file named
+/// by the environment and exits (HDF5's shutdown runs at that exit). Returns only when the
+/// process is not that child.
+void corrupted_metadata_child() {
+  const char* file = std::getenv("GRANULAR_TEST_CORRUPT_FILE");
+  const char* log = std::getenv("GRANULAR_TEST_CORRUPT_LOG");
+  if (file == nullptr || log == nullptr) return;
+  if (std::freopen(log, "w", stderr) == nullptr) std::_Exit(98);
+#if defined(__SANITIZE_ADDRESS__)
+  // HDF5 1.10 itself leaks blocks when it fails to load a corrupted object header; that library
+  // defect is not what the test is about, so LeakSanitizer ignores what the read allocates.
+  __lsan_disable();
+#endif
+  int code = 0;
+  try {
+    static_cast<void>(read_checkpoint(file));
+    code = 3;
+  } catch (const CheckpointError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    if (e.field() != "/meta") code = 4;
+    if (std::string(e.what()).find("corrupted") == std::string::npos) code = 5;
+  }
+  std::exit(code);
+}
+
 TEST(Checkpoint, CorruptedMetadataIsReportedAndShutdownIsQuiet) {
+  corrupted_metadata_child();
   // The attribute name "code_version" lives in the object header of /meta, which carries a
   // checksum; HDF5 1.10 leaks internal blocks when such a header fails to load, and its library
-  // shutdown then printed "infinite loop closing library". The child process shows the exit.
+  // shutdown then printed "infinite loop closing library". The read runs in a fresh process of
+  // this test binary, so that its exit (and HDF5's shutdown) can be watched.
   const ScratchDir dir;
   const std::string path = dir.file("meta.h5");
+  const std::string log = dir.file("child_stderr.txt");
   write_checkpoint(path, make_data(8, true, true));
   flip_byte_inside(path, "code_version");
-  const auto r = test::run_in_child(dir.path(), [&] {
-    try {
-      static_cast<void>(read_checkpoint(path));
-      return 3;
-    } catch (const CheckpointError& e) {
-      std::fprintf(stderr, "%s\n", e.what());
-      if (e.field() != "/meta") return 4;
-      if (std::string(e.what()).find("corrupted") == std::string::npos) return 5;
-    }
-    return 0;
-  });
-  EXPECT_TRUE(r.exited_with(0)) << r.describe();
-  EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("infinite loop"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << r.err;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  std::string filter = "--gtest_filter=Checkpoint.CorruptedMetadataIsReportedAndShutdownIsQuiet";
+  std::vector<char*> argv = {const_cast<char*>(self.c_str()), filter.data(), nullptr};
+  ::setenv("GRANULAR_TEST_CORRUPT_FILE", path.c_str(), 1);
+  ::setenv("GRANULAR_TEST_CORRUPT_LOG", log.c_str(), 1);
+  pid_t pid = -1;
+  const int spawned = ::posix_spawn(&pid, self.c_str(), nullptr, nullptr, argv.data(), environ);
+  ::unsetenv("GRANULAR_TEST_CORRUPT_FILE");
+  ::unsetenv("GRANULAR_TEST_CORRUPT_LOG");
+  ASSERT_EQ(spawned, 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  std::ifstream in(log);
+  const std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status << "; stderr:\n"
+                                                             << err;
+  EXPECT_NE(err.find(path), std::string::npos) << err;
+  EXPECT_EQ(err.find("infinite loop"), std::string::npos) << err;
+  EXPECT_EQ(err.find("HDF5-DIAG"), std::string::npos) << err;
 }
 
 TEST(Checkpoint, ArraysDifferingFromTheManifestAreRejected) {
