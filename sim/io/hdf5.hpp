@@ -8,9 +8,23 @@
 /// int64, uint64); n-D datasets of double / int64 / int32 / uint8; extendible chunked datasets
 /// (first dimension unlimited) with append and optional deflate; hard links.
 ///
-/// Errors: every failing HDF5 call throws Hdf5Error whose message names the operation, the object
-/// path and the innermost messages of the HDF5 error stack. HDF5's automatic error printing to
-/// stderr is switched off for the duration of each call into this layer and restored afterwards.
+/// Errors: every failing HDF5 call throws Hdf5Error whose message names the operation, the file,
+/// the object path and the innermost messages of the HDF5 error stack (for a full disk: the
+/// errno text "No space left on device"). HDF5's automatic error printing to stderr is switched
+/// off for the duration of each call into this layer and restored afterwards, so the layer's
+/// exception is the one report of an error. A checksum mismatch on read (Fletcher-32 of the data,
+/// or the checksums of the file's metadata) throws the subclass Hdf5CorruptionError.
+///
+/// Write failures: after a low-level write to a file fails, the file is detached from the disk
+/// (see hdf5.cpp): the exception reports the failure, every identifier can still be released
+/// without error (no crash or "infinite loop closing library" at exit, which HDF5 1.10 produces
+/// when a close fails), and any later write to that file throws Hdf5Error. A new file is first
+/// created with a checked POSIX write, so a full disk is reported before HDF5 touches it.
+///
+/// Library shutdown: the layer replaces HDF5's exit handler by its own, which calls H5close and,
+/// after corrupted metadata was read (HDF5 1.10 leaks internal blocks then and its shutdown
+/// prints "infinite loop closing library"), discards HDF5's stderr output meanwhile.
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
@@ -23,6 +37,12 @@ namespace granular::io::h5 {
 class Hdf5Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// Stored data or metadata whose checksum does not match on read: the file is corrupted.
+class Hdf5CorruptionError : public Hdf5Error {
+ public:
+  using Hdf5Error::Hdf5Error;
 };
 
 /// Element types supported for datasets. The file type is the little-endian IEEE / two's
@@ -107,6 +127,10 @@ struct DatasetOptions {
   std::vector<std::uint64_t> chunk;
   /// Deflate (gzip) level 1..9; 0 = no compression. Lossless, so exactness is kept.
   int deflate = 0;
+  /// Fletcher-32 checksum of every chunk (implies chunking; without a chunk shape a fixed
+  /// dataset gets chunks of about 1 MiB). Reading a chunk whose checksum does not match throws
+  /// Hdf5CorruptionError. Datasets without elements stay contiguous: there is nothing to check.
+  bool checksum = false;
 };
 
 class Dataset : public Object {
@@ -163,8 +187,10 @@ class Group : public Object {
   Dataset write_dataset(const std::string& name, std::span<const T> data,
                         std::vector<std::uint64_t> shape = {},
                         const DatasetOptions& options = {}) const;
-  /// Scalar fixed-length string dataset (for texts too large for an attribute).
-  Dataset write_string_dataset(const std::string& name, const std::string& text) const;
+  /// Fixed-length string dataset (for texts too large for an attribute): scalar, or with
+  /// `checksum` a one-element chunked dataset under Fletcher-32 (read_string reads both).
+  Dataset write_string_dataset(const std::string& name, const std::string& text,
+                               bool checksum = false) const;
   /// Scalar int64 / double dataset.
   Dataset write_scalar(const std::string& name, std::int64_t value) const;
   Dataset write_scalar(const std::string& name, double value) const;
@@ -176,12 +202,44 @@ class Group : public Object {
 
 enum class FileMode { kReadOnly, kReadWrite };
 
+/// The bytes of a file built with File::create_in_memory, complete once the file has closed
+/// (the last identifier of the file released). Must outlive the file.
+class MemoryImage {
+ public:
+  MemoryImage() = default;
+  MemoryImage(const MemoryImage&) = delete;
+  MemoryImage& operator=(const MemoryImage&) = delete;
+  ~MemoryImage();
+
+  /// True once the file has closed and bytes() holds all of it.
+  [[nodiscard]] bool complete() const { return complete_; }
+  [[nodiscard]] const std::vector<std::byte>& bytes() const { return bytes_; }
+
+  /// The buffer of the open file (managed through HDF5's file image callbacks, hdf5.cpp).
+  struct Buffer {
+    void* data = nullptr;
+    std::size_t size = 0;
+    std::size_t capacity = 0;
+  };
+  Buffer& buffer() { return buffer_; }
+  void finish(const void* data, std::size_t size);
+
+ private:
+  Buffer buffer_;
+  std::vector<std::byte> bytes_;
+  bool complete_ = false;
+};
+
 class File : public Group {
  public:
   File() = default;
   /// Creates (truncating) a file. Superblock version >= 2 (libver bounds v18..latest), as H5MD
   /// recommends.
   [[nodiscard]] static File create(const std::string& path);
+  /// Creates a file that lives in memory only (HDF5 core driver, no backing store); `name`
+  /// appears in messages. When the file has closed, `image` holds its bytes, to be written by
+  /// the caller (e.g. with write_file_atomically): no HDF5 call on this file touches the disk.
+  [[nodiscard]] static File create_in_memory(const std::string& name, MemoryImage& image);
   /// Opens an existing file; throws Hdf5Error naming the path when it is missing or not HDF5.
   [[nodiscard]] static File open(const std::string& path, FileMode mode = FileMode::kReadOnly);
   /// Flushes all buffers of the file to the operating system.

@@ -2,7 +2,7 @@
 # The H5MD and checkpoint tests read files back with the plain HDF5 C API, hence hdf5::hdf5.
 granular_add_test(test_io_hdf5
   SOURCES test_hdf5.cpp
-  LIBS granular::io
+  LIBS granular::io hdf5::hdf5
   LABELS unit)
 granular_add_test(test_io_checkpoint
   SOURCES test_checkpoint.cpp
@@ -23,3 +23,15 @@ add_test(NAME scene_fuzz
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scene_fuzz_test.py
           $<TARGET_FILE:granular> ${PROJECT_SOURCE_DIR} 400 20020)
 set_tests_properties(scene_fuzz PROPERTIES LABELS fuzz TIMEOUT 180)
+granular_add_test(test_io_atomic_file
+  SOURCES test_atomic_file.cpp
+  LIBS granular::io
+  LABELS unit)
+# End to end on a full tmpfs (skips where mounting is not allowed).
+granular_add_test(test_io_cli_full_disk
+  SOURCES test_cli_full_disk.cpp
+  LIBS granular::core
+  LABELS unit)
+add_dependencies(test_io_cli_full_disk granular)
+target_compile_definitions(test_io_cli_full_disk PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GRANULAR_BINARY="$<TARGET_FILE:granular>")
