@@ -17,6 +17,7 @@
 #include "sim/core/interrupt.hpp"
 #include "sim/core/observables/basic_observables.hpp"
 #include "sim/core/observables/block_averager.hpp"
+#include "sim/core/state_check.hpp"
 #include "sim/dem/make_engine.hpp"
 #include "sim/edmd/engine.hpp"
 #include "sim/io/atomic_file.hpp"
@@ -104,8 +105,7 @@ void prepare_output_dir(const RunOptions& opt, const std::string& trajectory_nam
   if (present.empty() || opt.force) return;
   std::sort(present.begin(), present.end());
   std::string list;
-  for (std::size_t k = 0; k < present.size() && k < 4; ++k)
-    list += (k ? ", " : "") + present[k];
+  for (std::size_t k = 0; k < present.size() && k < 4; ++k) list += (k ? ", " : "") + present[k];
   if (present.size() > 4) list += ", ...";
   throw std::runtime_error("output directory '" + opt.out_dir + "' already holds " + list +
                            "; choose another --out, or give --force to replace its files");
@@ -139,14 +139,20 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene, const core::
 }
 
 void check_resume_overrides(const std::vector<io::Override>& overrides) {
-  static const char* kAllowed[] = {"run.duration",          "run.duration_strain",
-                                   "run.equilibration",     "run.equilibration_strain",
-                                   "run.max_events",        "run.collisions_per_particle",
-                                   "output.sample_interval", "output.sample_interval_strain",
-                                   "output.snapshot_interval", "output.snapshot_interval_strain",
+  static const char* kAllowed[] = {"run.duration",
+                                   "run.duration_strain",
+                                   "run.equilibration",
+                                   "run.equilibration_strain",
+                                   "run.max_events",
+                                   "run.collisions_per_particle",
+                                   "output.sample_interval",
+                                   "output.sample_interval_strain",
+                                   "output.snapshot_interval",
+                                   "output.snapshot_interval_strain",
                                    "output.checkpoint_interval",
                                    "output.checkpoint_interval_strain",
-                                   "output.progress_interval", "output.blocks"};
+                                   "output.progress_interval",
+                                   "output.blocks"};
   for (const auto& [key, value] : overrides) {
     const bool ok = std::any_of(std::begin(kAllowed), std::end(kAllowed),
                                 [&](const char* a) { return key == a; });
@@ -195,8 +201,8 @@ std::size_t available_memory() {
   std::string unit;
   while (meminfo >> key >> value >> unit)
     if (key == "MemAvailable:") avail = value * 1024.0;
-  for (const char* path : {"/sys/fs/cgroup/memory.max",
-                           "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+  for (const char* path :
+       {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
     std::ifstream f(path);
     double limit = 0.0;
     if (f >> limit && limit > 0.0) avail = avail > 0.0 ? std::min(avail, limit) : limit;
@@ -239,14 +245,35 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     if (ck.engine != want)
       throw std::runtime_error("checkpoint '" + opt.resume_from + "' was written by engine '" +
                                ck.engine + "', the scene asks for '" + want + "'");
+    try {
+      core::StateCheckOptions check;
+      check.species_count = std::max<std::size_t>(1, scene.particles.species.size());
+      check.hard_spheres = scene.engine == core::EngineKind::kEdmd;  // DEM spheres overlap
+      core::check_state(ck.state, check);
+    } catch (const core::SimulationError& e) {
+      throw std::runtime_error("checkpoint '" + opt.resume_from + "': " + e.what());
+    }
+    std::size_t series_length = 0;
+    std::string series_first;
+    for (const auto& [k, v] : ck.accumulators) {
+      if (k.rfind("basic.", 0) != 0) continue;
+      if (series_first.empty()) {
+        series_first = k;
+        series_length = v.size();
+      } else if (v.size() != series_length) {
+        throw std::runtime_error("checkpoint '" + opt.resume_from + "': accumulator '" + k +
+                                 "' holds " + std::to_string(v.size()) + " samples, '" +
+                                 series_first + "' " + std::to_string(series_length));
+      }
+    }
     if (ck.state.size() != static_cast<std::size_t>(scene.particles.count))
       throw std::runtime_error("checkpoint '" + opt.resume_from + "' holds " +
                                std::to_string(ck.state.size()) + " particles, the scene " +
                                std::to_string(scene.particles.count));
     if (t_end <= ck.state.time)
       throw std::runtime_error(
-          "the run ends at t* = " + core::format_value(t_end) + ", not after the checkpoint's t* = " +
-          core::format_value(ck.state.time) +
+          "the run ends at t* = " + core::format_value(t_end) +
+          ", not after the checkpoint's t* = " + core::format_value(ck.state.time) +
           "; extend it, e.g. --set run.duration_strain=" +
           core::format_value(std::ceil(2.0 * ck.state.time - t_eq)));
     if (ck.code_version != opt.code_version)
@@ -279,8 +306,8 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
       basic.restore_interval(it->second);
     // The sample being advanced to when the checkpoint was written (an interrupt can stop a
     // run between two samples); checkpoints without it were written at a sample.
-    sample_index = prev.next_sample >= 1 ? prev.next_sample - 1
-                                         : std::llround(ck.state.time / dt_sample);
+    sample_index =
+        prev.next_sample >= 1 ? prev.next_sample - 1 : std::llround(ck.state.time / dt_sample);
     production_collisions_start = prev.production_collisions_start;
     ck = io::CheckpointData{};  // release the checkpoint's copy of the state
   } else {
@@ -372,8 +399,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
         writer->write_observable("P_star", cs.events, time_now, p);
       }
     }
-    if (checkpoint_every > 0 && sample_index % checkpoint_every == 0)
-      write_checkpoint(next_sample);
+    if (checkpoint_every > 0 && sample_index % checkpoint_every == 0) write_checkpoint(next_sample);
     if (!opt.quiet && seconds_since(t_progress) >= scene.output.progress_interval_s) {
       t_progress = Clock::now();
       const double wall = seconds_since(t_loop);
@@ -387,8 +413,8 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
       std::fprintf(stderr,
                    "[granular] t* %.3f/%.3f (%4.1f%%) %s | events/s %.3g | collisions/s %.3g | "
                    "T* %.4g | ETA %s\n",
-                   time_now, t_end, 100.0 * frac, production ? "prod" : "equil", ev_rate,
-                   co_rate, basic.last_temperature(), hms(eta).c_str());
+                   time_now, t_end, 100.0 * frac, production ? "prod" : "equil", ev_rate, co_rate,
+                   basic.last_temperature(), hms(eta).c_str());
     }
   }
   const double loop_wall = seconds_since(t_loop);
@@ -399,7 +425,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   for (core::Observer* o : opt.observers) o->on_finish(final_sample);
   if (writer) {
     writer->on_finish(final_sample);
-    writer->flush();  // a failed write is an error here, not in the destructor
+    writer->close();  // a failed write is an error here, not in the destructor
     writer.reset();
   }
 
@@ -471,9 +497,12 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   }
   j["P_star"] = p;
   j["P_star_err"] = pe;
-  j["units"] = {{"length_m", units.length}, {"mass_kg", units.mass}, {"time_s", units.time},
-                {"note", "T* = theta/(sigma gamma_dot)^2, t* = t gamma_dot, "
-                         "P* = P/(rho_p sigma^2 gamma_dot^2); axes x flow, y vorticity, z gradient"}};
+  j["units"] = {{"length_m", units.length},
+                {"mass_kg", units.mass},
+                {"time_s", units.time},
+                {"note",
+                 "T* = theta/(sigma gamma_dot)^2, t* = t gamma_dot, "
+                 "P* = P/(rho_p sigma^2 gamma_dot^2); axes x flow, y vorticity, z gradient"}};
   j["scene"] = scene.source_text;
   RunResult result;
   result.summary_json = j.dump(2);

@@ -15,10 +15,10 @@
 namespace granular::compare {
 
 struct RunOptions {
-  std::string out_dir;        ///< empty: no files, summary to stdout only
-  std::string resume_from;    ///< checkpoint to continue from (scene taken from it)
-  bool quiet = false;         ///< no progress lines (warnings are still printed)
-  bool force = false;         ///< allow writing into a non-empty out_dir (replacing its files)
+  std::string out_dir;      ///< empty: no files, summary to stdout only
+  std::string resume_from;  ///< checkpoint to continue from (scene taken from it)
+  bool quiet = false;       ///< no progress lines (warnings are still printed)
+  bool force = false;       ///< allow writing into a non-empty out_dir (replacing its files)
   std::string code_version = "unknown";
   /// Extra observers (analysis): they receive every collision, every sample through on_sample
   /// (equilibration samples too: check Sample::production), and on_finish at the end. Not owned.

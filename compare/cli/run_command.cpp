@@ -29,8 +29,9 @@ void run(const RunArgs& a) {
   core::Scene scene;
   if (!a.resume.empty()) {
     if (!a.scene.empty())
-      throw std::runtime_error("give either a SCENE file or --resume CHECKPOINT, not both (the "
-                               "checkpoint carries its scene; --set may extend the run)");
+      throw std::runtime_error(
+          "give either a SCENE file or --resume CHECKPOINT, not both (the "
+          "checkpoint carries its scene; --set may extend the run)");
     // The checkpoint carries the resolved scene; --set may change run lengths and output
     // cadence only.
     compare::check_resume_overrides(overrides);
@@ -71,7 +72,8 @@ void run(const RunArgs& a) {
 
 void add_run_command(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
-  CLI::App* cmd = app.add_subcommand("run", "Run a scene (event-driven or DEM) and print its summary");
+  CLI::App* cmd =
+      app.add_subcommand("run", "Run a scene (event-driven or DEM) and print its summary");
   cmd->add_option("scene", args->scene, "Scene file (TOML, see README 'Scene files')");
   // One key=value per --set, so that `--set k=v SCENE` leaves SCENE to the positional.
   cmd->add_option("--set", args->sets, "Override a scene key: --set particles.solid_fraction=0.3")

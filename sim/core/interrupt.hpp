@@ -29,7 +29,8 @@ inline void clear_interrupt() { detail::interrupt_flag().store(false, std::memor
 /// Thrown by a stage that was interrupted before it produced anything that could be saved.
 class Interrupted : public std::runtime_error {
  public:
-  explicit Interrupted(const std::string& stage) : std::runtime_error("interrupted during " + stage) {}
+  explicit Interrupted(const std::string& stage)
+      : std::runtime_error("interrupted during " + stage) {}
 };
 
 /// Throws Interrupted(stage) when a stop was requested.

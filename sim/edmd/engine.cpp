@@ -90,8 +90,8 @@ class EdmdEngine final : public core::Engine {
       }
       if (counters_.events >= next_relabel_) {
         // Periodic relabelling in cell order (locality of the per-particle arrays), every
-        // kRelabelEvents events per particle: deterministic, and a restart from a checkpoint
-        // rebuilds the same engine because the run driver restores at checkpoints too.
+        // kRelabelEvents events per particle: deterministic, and a restart continues the same
+        // schedule because the restart data carry next_relabel_ and the whole internal state.
         time_ = now_;
         const core::ParticleState snapshot = state();
         rebuild(snapshot, relabel_extra());

@@ -66,7 +66,8 @@ ReferenceCollision ReferenceEngine::step() {
       }
     }
     if (best <= horizon) break;
-    if (!std::isfinite(horizon)) throw core::SimulationError("reference engine: no collision ahead");
+    if (!std::isfinite(horizon))
+      throw core::SimulationError("reference engine: no collision ahead");
     for (std::size_t i = 0; i < n; ++i) s_.x[i] += s_.v[i] * horizon;
     s_.time += horizon;
   }

@@ -3,17 +3,21 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <system_error>
 #include <thread>
 
 #include "compare/run_driver.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/interrupt.hpp"
+#include "sim/io/atomic_file.hpp"
 #include "sim/io/checkpoint.hpp"
 #include "tests/support/scene_builders.hpp"
 
@@ -62,18 +66,17 @@ TEST(Restart, ResumedRunContinuesBitForBit) {
   // summary.json carries the keys.
   std::ifstream f(dir / "a" / "summary.json");
   const auto j = nlohmann::json::parse(f);
-  for (const char* key : {"n_particles", "solid_fraction", "events", "collisions",
-                          "events_per_second", "collisions_per_second", "wall_time_s", "T_star",
-                          "T_star_xx", "T_star_yy", "T_star_zz", "T_star_rot",
-                          "mean_free_time_star", "collision_rate_star", "P_star", "code_version",
-                          "scene"}) {
+  for (const char* key :
+       {"n_particles", "solid_fraction", "events", "collisions", "events_per_second",
+        "collisions_per_second", "wall_time_s", "T_star", "T_star_xx", "T_star_yy", "T_star_zz",
+        "T_star_rot", "mean_free_time_star", "collision_rate_star", "P_star", "code_version",
+        "scene"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_TRUE(j.contains("T_star_err") && j.contains("P_star_err"));
   EXPECT_TRUE(fs::exists(dir / "a" / "trajectory.h5"));
   fs::remove_all(dir);
 }
-
 
 // ---- interrupted runs ----------------------------------------------------------------------
 
@@ -184,17 +187,16 @@ TEST_P(InterruptedRun, EdmdResumesBitForBitBetweenSamples) {
   scene.output.sample_interval = 0.5;  // dt* = 1: thousands of events per sample
   // A signal at t* = 7.3 falls between two samples: the engine stops at its next poll (every
   // 1024 events, about 0.2 t* here), before the sample at t* = 8.
-  check_interrupt_and_resume(scene, std::string("edmd_mid_") + GetParam().name,
-                             [&](compare::RunOptions& opt) {
-                               RaiseAt raise(GetParam().signal, 7.3, -1);
-                               opt.observers = {&raise};
-                               const bool r = compare::run_scene(scene, opt).interrupted;
-                               // The checkpoint lies between two samples (dt* = 1).
-                               const double t = io::read_checkpoint(opt.out_dir + "/checkpoint.h5")
-                                                    .state.time;
-                               EXPECT_GT(std::abs(t - std::round(t)), 1e-6) << t;
-                               return r;
-                             });
+  check_interrupt_and_resume(
+      scene, std::string("edmd_mid_") + GetParam().name, [&](compare::RunOptions& opt) {
+        RaiseAt raise(GetParam().signal, 7.3, -1);
+        opt.observers = {&raise};
+        const bool r = compare::run_scene(scene, opt).interrupted;
+        // The checkpoint lies between two samples (dt* = 1).
+        const double t = io::read_checkpoint(opt.out_dir + "/checkpoint.h5").state.time;
+        EXPECT_GT(std::abs(t - std::round(t)), 1e-6) << t;
+        return r;
+      });
 }
 
 TEST_P(InterruptedRun, EdmdResumesBitForBitAtASample) {
@@ -285,8 +287,8 @@ TEST(Restart, CheckpointCadenceDoesNotChangeTheTrajectory) {
 TEST(Resume, RefusesKeysThatFixThePhysics) {
   EXPECT_NO_THROW(compare::check_resume_overrides(
       {{"run.duration_strain", "800"}, {"output.sample_interval_strain", "0.5"}}));
-  for (const char* key : {"particles.count", "particles.diameter", "boundary.shear_rate", "seed",
-                          "collision.e0"}) {
+  for (const char* key :
+       {"particles.count", "particles.diameter", "boundary.shear_rate", "seed", "collision.e0"}) {
     try {
       compare::check_resume_overrides({{key, "1"}});
       ADD_FAILURE() << key << " was accepted";
@@ -382,6 +384,86 @@ TEST(Memory, RefusesASceneThatCannotFit) {
   const core::Scene small = restart_scene(1.0);
   const auto engine = compare::make_engine(small);
   EXPECT_GT(compare::estimate_run_memory(small), engine->memory_bytes());
+}
+
+/// A checkpoint whose state or accumulators are invalid is refused on --resume, with a message
+/// naming what is wrong (each case used to resume with exit 0).
+TEST(Resume, RefusesInvalidCheckpointContents) {
+  const fs::path dir = fs::temp_directory_path() / "granular_resume_invalid";
+  fs::remove_all(dir);
+  compare::RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = (dir / "a").string();
+  compare::run_scene(restart_scene(2.0), opt);
+  const std::string good = (dir / "a" / "checkpoint.h5").string();
+  struct Case {
+    const char* name;
+    std::function<void(io::CheckpointData&)> spoil;
+    const char* message;
+  };
+  const std::vector<Case> cases = {
+      {"nan_position", [](io::CheckpointData& c) { c.state.x[7][1] = std::nan(""); }, "finite"},
+      {"outside_box", [](io::CheckpointData& c) { c.state.x[3][0] = 2.0 * c.state.box.length[0]; },
+       "particle 3"},
+      {"overlap",
+       [](io::CheckpointData& c) { c.state.x[5] = c.state.x[4] + core::Vec3(0.5, 0, 0); },
+       "overlap"},
+      {"species", [](io::CheckpointData& c) { c.state.species[2] = 7; }, "species"},
+      {"short_accumulator", [](io::CheckpointData& c) { c.accumulators["basic.T"].pop_back(); },
+       "basic.T"},
+      {"foreign_engine_data", [](io::CheckpointData& c) { c.extra.real["edmd.hot"][3] += 1e-3; },
+       "disagree"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    io::CheckpointData ck = io::read_checkpoint(good);
+    c.spoil(ck);
+    const fs::path bad_dir = dir / c.name;
+    fs::create_directories(bad_dir);
+    io::write_checkpoint((bad_dir / "checkpoint.h5").string(), ck);
+    compare::RunOptions r;
+    r.quiet = true;
+    r.out_dir = bad_dir.string();
+    r.resume_from = (bad_dir / "checkpoint.h5").string();
+    try {
+      compare::run_scene(restart_scene(3.0), r);
+      ADD_FAILURE() << "resumed";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(dir);
+}
+
+/// Arms the injected write failure when the run finishes: the next checked write, summary.json's,
+/// fails as on a full disk.
+class FailNextWrite final : public core::Observer {
+ public:
+  void on_finish(const core::Sample& /*s*/) override {
+    io::detail::fail_nth_write_for_testing(1, ENOSPC);
+  }
+};
+
+TEST(OutputFiles, AFailedSummaryWriteIsAnErrorAndLeavesNoFile) {
+  const fs::path dir = fs::temp_directory_path() / "granular_summary_enospc";
+  fs::remove_all(dir);
+  FailNextWrite arm;
+  compare::RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = dir.string();
+  opt.observers = {&arm};
+  try {
+    compare::run_scene(restart_scene(0.5), opt);
+    ADD_FAILURE() << "the failed write was not reported";
+  } catch (const std::system_error& e) {
+    EXPECT_NE(std::string(e.what()).find("summary.json"), std::string::npos) << e.what();
+    EXPECT_EQ(e.code().value(), ENOSPC) << e.what();
+  }
+  io::detail::fail_nth_write_for_testing(0, 0);
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));  // never an empty or partial file
+  EXPECT_FALSE(fs::exists(dir / "summary.json.tmp"));
+  EXPECT_TRUE(fs::exists(dir / "checkpoint.h5"));
+  fs::remove_all(dir);
 }
 
 }  // namespace
