@@ -198,15 +198,8 @@ class EdmdEngine final : public core::Engine {
   /// order (CellRows). Used at the start, at every relabelling, and for states from elsewhere;
   /// `extra` may carry the counters and last collision times (relabel_extra()).
   void rebuild(const core::ParticleState& s, const core::RestartExtra& extra) {
-    n_ = s.size();
-    box_ = s.box;
+    adopt(s);
     time_ = s.time;
-    sync_ = s;
-    if (kRough && sync_.omega.size() != n_) sync_.omega.assign(n_, Vec3::Zero());
-    if (sync_.image.size() != n_) sync_.image.assign(n_, Int3::Zero());
-    if (sync_.le_shift_x.size() != n_) sync_.le_shift_x.assign(n_, 0.0);
-    if (sync_.species.size() != n_) sync_.species.assign(n_, 0);
-    setup_grid();
     set_now(s.time);  // after setup_grid(): offset() needs 1 / Lx
     std::vector<Int3> cell_of_id(n_);
     std::vector<std::size_t> key(n_);
@@ -276,6 +269,18 @@ class EdmdEngine final : public core::Engine {
   }
 
  private:
+  /// Takes the size, box and output arrays of state `s` and sets up the cell grid.
+  void adopt(const core::ParticleState& s) {
+    n_ = s.size();
+    box_ = s.box;
+    sync_ = s;
+    if (kRough && sync_.omega.size() != n_) sync_.omega.assign(n_, Vec3::Zero());
+    if (sync_.image.size() != n_) sync_.image.assign(n_, Int3::Zero());
+    if (sync_.le_shift_x.size() != n_) sync_.le_shift_x.assign(n_, 0.0);
+    if (sync_.species.size() != n_) sync_.species.assign(n_, 0);
+    setup_grid();
+  }
+
   /// What a relabelling carries over: the counters and the last collision times (by id).
   [[nodiscard]] core::RestartExtra relabel_extra() const {
     core::RestartExtra e;
@@ -323,14 +328,7 @@ class EdmdEngine final : public core::Engine {
     const auto& cnt = integer("counters", 6);
     const std::vector<double>* spin = kRough ? &real("edmd.spin", 3 * n) : nullptr;
 
-    n_ = n;
-    box_ = s.box;
-    sync_ = s;
-    if (kRough && sync_.omega.size() != n_) sync_.omega.assign(n_, Vec3::Zero());
-    if (sync_.image.size() != n_) sync_.image.assign(n_, Int3::Zero());
-    if (sync_.le_shift_x.size() != n_) sync_.le_shift_x.assign(n_, 0.0);
-    if (sync_.species.size() != n_) sync_.species.assign(n_, 0);
-    setup_grid();
+    adopt(s);
     time_ = scal[0];
     if (time_ != s.time) fail("belong to t = " + std::to_string(time_) + ", not to the state's t");
     set_now(scal[1]);

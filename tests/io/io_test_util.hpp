@@ -159,6 +159,15 @@ ChildResult run_in_child(const std::filesystem::path& dir, F&& body) {
   return r;
 }
 
+/// A child that hit a write failure exited 0 (its checks passed), named the file, and printed
+/// neither HDF5's diagnostic stack nor its shutdown complaint.
+inline void expect_clean_failure(const ChildResult& r, const std::string& path) {
+  EXPECT_TRUE(r.exited_with(0)) << r.describe();
+  EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("infinite loop"), std::string::npos) << r.err;
+}
+
 /// Deterministic particle state with all fields filled (seed fixed by the caller).
 inline core::ParticleState make_state(std::size_t n, std::uint64_t seed, bool with_omega,
                                       bool with_le_shift) {

@@ -502,17 +502,10 @@ int frames_until_failure(const std::string& path, std::size_t n, bool inject) {
   return 0;
 }
 
-void expect_clean_failure(const test::ChildResult& r, const std::string& path) {
-  EXPECT_TRUE(r.exited_with(0)) << r.describe();
-  EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("infinite loop"), std::string::npos) << r.err;
-}
-
 TEST(H5mdWriter, InjectedWriteFailureIsReportedAndNothingCrashes) {
   const ScratchDir dir;
   const std::string path = dir.file("traj.h5");
-  expect_clean_failure(
+  test::expect_clean_failure(
       test::run_in_child(dir.path(), [&] { return frames_until_failure(path, 200, true); }), path);
 }
 
@@ -521,7 +514,7 @@ TEST(H5mdWriter, FullTmpfsIsReportedAndNothingCrashes) {
   if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
   const ScratchDir dir;
   const std::string path = fs.file("traj.h5");
-  expect_clean_failure(
+  test::expect_clean_failure(
       test::run_in_child(dir.path(), [&] { return frames_until_failure(path, 200, false); }), path);
 }
 

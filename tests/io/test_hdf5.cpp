@@ -234,17 +234,10 @@ int write_after_failure(const std::string& path, bool already_full) {
   return 0;
 }
 
-void expect_clean_failure(const test::ChildResult& r, const std::string& path) {
-  EXPECT_TRUE(r.exited_with(0)) << r.describe();
-  EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("infinite loop"), std::string::npos) << r.err;
-}
-
 TEST(Hdf5, InjectedWriteFailureIsReportedAndShutdownIsClean) {
   const ScratchDir dir;
   const std::string path = dir.file("full.h5");
-  expect_clean_failure(
+  test::expect_clean_failure(
       test::run_in_child(dir.path(), [&] { return write_after_failure(path, false); }), path);
 }
 
@@ -253,7 +246,7 @@ TEST(Hdf5, FullTmpfsIsReportedAndShutdownIsClean) {
   if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
   const ScratchDir dir;  // the child's stderr log lives outside the full file system
   const std::string path = fs.file("full.h5");
-  expect_clean_failure(
+  test::expect_clean_failure(
       test::run_in_child(dir.path(), [&] { return write_after_failure(path, true); }), path);
 }
 
@@ -274,7 +267,7 @@ TEST(Hdf5, CreateOnFullFileSystemIsReported) {
     }
     return H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL) == 0 ? 0 : 10;
   });
-  expect_clean_failure(r, path);
+  test::expect_clean_failure(r, path);
 }
 
 }  // namespace
