@@ -1,5 +1,7 @@
 #include "compare/run_driver.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -206,6 +208,11 @@ std::size_t available_memory() {
     std::ifstream f(path);
     double limit = 0.0;
     if (f >> limit && limit > 0.0) avail = avail > 0.0 ? std::min(avail, limit) : limit;
+  }
+  rlimit as{};
+  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) {
+    const auto limit = static_cast<double>(as.rlim_cur);
+    avail = avail > 0.0 ? std::min(avail, limit) : limit;
   }
   return avail > 0.0 ? static_cast<std::size_t>(avail) : static_cast<std::size_t>(-1);
 }

@@ -55,7 +55,8 @@ void install_interrupt_handler();
 /// output buffers), an estimate for refusing scenes that cannot fit.
 [[nodiscard]] std::size_t estimate_run_memory(const core::Scene& scene);
 
-/// Bytes of memory this process can still get: MemAvailable, bounded by a cgroup limit.
+/// Bytes of memory this process can still get: MemAvailable, bounded by a cgroup limit and by
+/// the address-space limit (ulimit -v).
 [[nodiscard]] std::size_t available_memory();
 
 }  // namespace granular::compare

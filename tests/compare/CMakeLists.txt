@@ -44,3 +44,8 @@ set_tests_properties(cli_set_before_scene_and_quiet PROPERTIES LABELS unit)
 add_test(NAME cli_resume_refuses_contradictions
   COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --set particles.count=300 --set run.duration_strain=1 --set run.equilibration_strain=0.5 --out $d/a --quiet && ! $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --resume $d/a/checkpoint.h5 2>$d/e1 && grep -q 'not both' $d/e1 && ! $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --set particles.count=500 --set run.duration_strain=2 2>$d/e2 && grep -q 'particles.count' $d/e2 && ! $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --out $d/a 2>$d/e3 && grep -q 'checkpoint' $d/e3 && $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --set run.duration_strain=2 --out $d/a --quiet && test -e $d/a/trajectory_part2.h5")
 set_tests_properties(cli_resume_refuses_contradictions PROPERTIES LABELS unit)
+
+# Progress lines show T* during equilibration (it read 0 before production).
+add_test(NAME cli_progress_lines
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_progress_test.sh $<TARGET_FILE:granular> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_progress_lines PROPERTIES LABELS unit)

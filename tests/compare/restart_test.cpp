@@ -466,5 +466,23 @@ TEST(OutputFiles, AFailedSummaryWriteIsAnErrorAndLeavesNoFile) {
   fs::remove_all(dir);
 }
 
+TEST(Resume, WarnsAboutACheckpointOfAnotherBuild) {
+  const fs::path dir = fs::temp_directory_path() / "granular_resume_version";
+  fs::remove_all(dir);
+  compare::RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = dir.string();
+  opt.code_version = "v-old";
+  compare::run_scene(restart_scene(1.0), opt);
+  opt.code_version = "v-new";
+  opt.resume_from = (dir / "checkpoint.h5").string();
+  ::testing::internal::CaptureStderr();
+  compare::run_scene(restart_scene(2.0), opt);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("v-old"), std::string::npos) << err;
+  EXPECT_NE(err.find("warning"), std::string::npos) << err;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace granular
