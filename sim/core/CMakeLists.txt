@@ -2,6 +2,7 @@ add_library(granular_core STATIC
   scene.cpp
   lattice.cpp
   state_check.cpp
+  walls.cpp
   observables/basic_observables.cpp
   observables/block_averager.cpp
   observables/least_squares.cpp

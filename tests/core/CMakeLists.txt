@@ -5,3 +5,4 @@ foreach(t IN ITEMS block_averager layer_profiles velocity_pdf bond_order displac
 endforeach()
 granular_add_test(core_state_check_test SOURCES state_check_test.cpp LIBS granular_core
   LABELS unit)
+granular_add_test(core_walls_test SOURCES walls_test.cpp LIBS granular_core LABELS unit)

@@ -8,3 +8,5 @@ granular_add_test(cell_rows_test SOURCES cell_rows_test.cpp LIBS Eigen3::Eigen L
 # Engine tests (lead): unit + hard cases.
 granular_add_test(edmd_engine_test SOURCES engine_test.cpp LIBS granular_edmd LABELS unit)
 granular_add_test(scan_kernel_test SOURCES scan_kernel_test.cpp LIBS granular_edmd LABELS unit)
+granular_add_test(reference_walls_test SOURCES reference_walls_test.cpp LIBS granular_edmd
+  LABELS unit)
