@@ -444,11 +444,22 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     auto it = ser.find(k);
     return it == ser.end() ? std::vector<double>{} : it->second;
   };
-  auto put = [&](const std::string& key, const char* name) {
-    const auto m = steady_average(series(name), blocks);
-    j[key] = m.mean;
-    j[key + "_err"] = m.error;
+  // No production sample: no average (null, not 0); one sample: no error estimate (null).
+  auto estimate = [&](const std::vector<double>& x) -> std::pair<nlohmann::json, nlohmann::json> {
+    if (x.empty()) return {nullptr, nullptr};
+    const auto m = steady_average(x, blocks);
+    return {m.mean, x.size() < 2 ? nlohmann::json(nullptr) : nlohmann::json(m.error)};
   };
+  auto put = [&](const std::string& key, const char* name) {
+    auto [mean, err] = estimate(series(name));
+    j[key] = mean;
+    j[key + "_err"] = err;
+  };
+  if (series("T").size() < 2)
+    std::fprintf(stderr,
+                 "[granular] warning: %zu production samples: %s (lengthen run.duration or "
+                 "shorten output.sample_interval)\n",
+                 series("T").size(), series("T").empty() ? "no averages" : "no error estimates");
   j["code_version"] = opt.code_version;
   j["engine"] = engine->name();
   j["n_particles"] = scene.particles.count;
@@ -495,9 +506,9 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     nlohmann::json row = nlohmann::json::array(), rowe = nlohmann::json::array();
     for (int b = 0; b < 3; ++b) {
       const std::string name = std::string("P_") + kAxes[a] + kAxes[b];
-      const auto m = steady_average(series(name.c_str()), blocks);
-      row.push_back(m.mean);
-      rowe.push_back(m.error);
+      auto [mean, err] = estimate(series(name.c_str()));
+      row.push_back(mean);
+      rowe.push_back(err);
     }
     p.push_back(row);
     pe.push_back(rowe);

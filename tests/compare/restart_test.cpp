@@ -484,5 +484,20 @@ TEST(Resume, WarnsAboutACheckpointOfAnotherBuild) {
   fs::remove_all(dir);
 }
 
+TEST(Summary, NoProductionSampleGivesNoAverageRatherThanZero) {
+  core::Scene s = restart_scene(1.0);
+  s.run.equilibration = 10.0;  // the run stops on max_events long before production
+  s.run.max_events = 2000;
+  compare::RunOptions opt;
+  opt.quiet = true;
+  ::testing::internal::CaptureStderr();
+  const auto j = nlohmann::json::parse(compare::run_scene(s, opt).summary_json);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_TRUE(j["T_star"].is_null()) << j["T_star"];
+  EXPECT_TRUE(j["T_star_err"].is_null());
+  EXPECT_TRUE(j["P_star"][0][1].is_null());
+  EXPECT_NE(err.find("no averages"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace granular
