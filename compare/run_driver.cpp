@@ -56,12 +56,13 @@ struct DriverState {
   std::int64_t production_collisions_start = -1;
   double wall_time_s = 0.0;  ///< loop wall time of all earlier segments
   double init_wall_time_s = 0.0;
-  std::int64_t segments = 0;  ///< segments before this one (0 for a new run)
+  std::int64_t segments = 0;     ///< segments before this one (0 for a new run)
+  double sample_interval = 0.0;  ///< reduced sample interval of next_sample (0: unknown)
 };
 
 constexpr const char* kDriverKeys[] = {"driver.next_sample", "driver.production_collisions_start",
                                        "driver.wall_time_s", "driver.init_wall_time_s",
-                                       "driver.segments"};
+                                       "driver.segments",    "driver.sample_interval"};
 
 DriverState driver_state_of(const io::CheckpointData& ck) {
   DriverState d;
@@ -74,6 +75,7 @@ DriverState driver_state_of(const io::CheckpointData& ck) {
   d.wall_time_s = get(kDriverKeys[2], 0.0);
   d.init_wall_time_s = get(kDriverKeys[3], 0.0);
   d.segments = static_cast<std::int64_t>(get(kDriverKeys[4], 1.0));
+  d.sample_interval = get(kDriverKeys[5], 0.0);
   return d;
 }
 
@@ -313,8 +315,15 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
       basic.restore_interval(it->second);
     // The sample being advanced to when the checkpoint was written (an interrupt can stop a
     // run between two samples); checkpoints without it were written at a sample.
-    sample_index =
-        prev.next_sample >= 1 ? prev.next_sample - 1 : std::llround(ck.state.time / dt_sample);
+    // With another sample interval (output.* may change on a resume) the schedule restarts at
+    // the first new sample after the checkpoint.
+    if (prev.next_sample >= 1 && prev.sample_interval == dt_sample) {
+      sample_index = prev.next_sample - 1;
+    } else if (prev.next_sample >= 1) {
+      sample_index = static_cast<std::int64_t>(std::floor(ck.state.time / dt_sample + 1e-9));
+    } else {
+      sample_index = std::llround(ck.state.time / dt_sample);
+    }
     production_collisions_start = prev.production_collisions_start;
     ck = io::CheckpointData{};  // release the checkpoint's copy of the state
   } else {
@@ -355,6 +364,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     out.accumulators[kDriverKeys[2]] = {prev.wall_time_s + seconds_since(t_loop)};
     out.accumulators[kDriverKeys[3]] = {prev.init_wall_time_s + init_wall};
     out.accumulators[kDriverKeys[4]] = {static_cast<double>(segment)};
+    out.accumulators[kDriverKeys[5]] = {dt_sample};
     io::write_checkpoint(ck_path, out);
   };
 

@@ -499,5 +499,24 @@ TEST(Summary, NoProductionSampleGivesNoAverageRatherThanZero) {
   EXPECT_NE(err.find("no averages"), std::string::npos) << err;
 }
 
+/// output.sample_interval may change on a resume: the new schedule starts after the checkpoint
+/// (it used to count the old interval's samples in the new unit and jump in time).
+TEST(Resume, ANewSampleIntervalStartsAfterTheCheckpoint) {
+  const fs::path dir = fs::temp_directory_path() / "granular_resume_interval";
+  fs::remove_all(dir);
+  compare::RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = dir.string();
+  // Samples of dt* = 0.1 up to t* = 2: 19 with an interval (the first has none).
+  compare::run_scene(restart_scene(2.0), opt);
+  core::Scene s = restart_scene(4.0);
+  s.output.sample_interval = 0.25;  // dt* = 0.5: 4 more samples, at t* = 2.5, 3, 3.5, 4
+  opt.resume_from = (dir / "checkpoint.h5").string();
+  const auto j = nlohmann::json::parse(compare::run_scene(s, opt).summary_json);
+  EXPECT_DOUBLE_EQ(j["time_star"].get<double>(), 4.0);
+  EXPECT_EQ(j["samples"].get<int>(), 19 + 4);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace granular
