@@ -176,12 +176,8 @@ std::size_t estimate_run_memory(const core::Scene& scene) {
   for (int d = 0; d < 3; ++d) cells[d] = std::max(1.0, std::floor(L[d]));
   double bytes = 0.0;
   if (scene.engine == core::EngineKind::kEdmd) {
-    // The engine widens its cells in dilute boxes to at most 64 per particle (setup_grid).
-    const double cells_max = std::max(64.0 * n, 512.0);
-    if (L.prod() > cells_max) {
-      const double width = std::cbrt(L.prod() / cells_max);
-      for (int d = 0; d < 3; ++d) cells[d] = std::max(1.0, std::floor(L[d] / width));
-    }
+    const core::Int3 nc = edmd::grid_cells(L, static_cast<std::size_t>(scene.particles.count));
+    for (int d = 0; d < 3; ++d) cells[d] = std::max(1.0, static_cast<double>(nc[d]));
     // Engine: about 330 B/particle (hot record, pending event, queue, labels, synchronised
     // state); the initial state's melt stage holds a second engine, and the run a state copy
     // and the checkpoint's data (about 300 B/particle). Cell store: one row per (y, z) cell

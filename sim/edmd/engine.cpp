@@ -56,9 +56,6 @@ inline double round_to_int(double x) {
   return (x + kMagic) - kMagic;
 }
 
-/// Most cells per particle before the cells are widened (dilute boxes only).
-constexpr double kMaxCellsPerParticle = 64.0;
-
 constexpr std::int8_t kStripDown = 6;
 constexpr std::int8_t kStripUp = 7;
 
@@ -301,21 +298,20 @@ class EdmdEngine final : public core::Engine {
     auto fail = [](const std::string& what) {
       throw core::SimulationError("edmd: restart data " + what);
     };
-    auto real = [&](const char* k, std::size_t size) -> const std::vector<double>& {
-      const auto f = extra.real.find(k);
-      if (f == extra.real.end()) fail(std::string("lack ") + k);
+    // The named array `k` of `arrays` (real or integer), which must hold `size` values.
+    auto array = [&](const auto& arrays, const char* k, std::size_t size) -> const auto& {
+      const auto f = arrays.find(k);
+      if (f == arrays.end()) fail(std::string("lack ") + k);
       if (f->second.size() != size)
         fail(std::string(k) + " has " + std::to_string(f->second.size()) + " values, expected " +
              std::to_string(size));
       return f->second;
     };
+    auto real = [&](const char* k, std::size_t size) -> const std::vector<double>& {
+      return array(extra.real, k, size);
+    };
     auto integer = [&](const char* k, std::size_t size) -> const std::vector<std::int64_t>& {
-      const auto f = extra.integer.find(k);
-      if (f == extra.integer.end()) fail(std::string("lack ") + k);
-      if (f->second.size() != size)
-        fail(std::string(k) + " has " + std::to_string(f->second.size()) + " values, expected " +
-             std::to_string(size));
-      return f->second;
+      return array(extra.integer, k, size);
     };
     const auto& hot = real("edmd.hot", 7 * n);
     const auto& ev_t = real("edmd.event_times", 2 * n);
@@ -469,19 +465,10 @@ class EdmdEngine final : public core::Engine {
   }
 
   // ---- cells ----------------------------------------------------------------------------
-  /// Cells at least one diameter wide; in a dilute box (more than kMaxCellsPerParticle cells
-  /// per particle, phi < 0.008) all cells are widened by one factor, so that the grid's memory
-  /// and the transits scale with N rather than with the volume.
   void setup_grid() {
     const Vec3& L = box_.length;
-    double width = 1.0;
-    const double cells_max =
-        std::max(kMaxCellsPerParticle * static_cast<double>(n_), 512.0);
-    if (L.prod() > cells_max) width = std::max(1.0, std::cbrt(L.prod() / cells_max));
+    nc_ = grid_cells(L, n_);
     for (int d = 0; d < 3; ++d) {
-      nc_[d] = static_cast<std::int32_t>(std::floor(L[d] / width * (1.0 - 1e-12)));
-      if (width > 1.0) nc_[d] = std::max(nc_[d], std::min<std::int32_t>(
-                                                     4, static_cast<std::int32_t>(L[d])));
       if (nc_[d] < 4) {
         std::ostringstream m;
         m << "box edge " << d << " is " << L[d]
@@ -1123,6 +1110,21 @@ void maxwell_velocities(std::vector<Vec3>& v, double theta, std::mt19937_64& rng
 }
 
 }  // namespace
+
+core::Int3 grid_cells(const core::Vec3& L, std::size_t n) {
+  // Most cells per particle before the cells are widened (dilute boxes only).
+  constexpr double kMaxCellsPerParticle = 64.0;
+  double width = 1.0;
+  const double cells_max = std::max(kMaxCellsPerParticle * static_cast<double>(n), 512.0);
+  if (L.prod() > cells_max) width = std::max(1.0, std::cbrt(L.prod() / cells_max));
+  Int3 nc;
+  for (int d = 0; d < 3; ++d) {
+    nc[d] = static_cast<std::int32_t>(std::floor(L[d] / width * (1.0 - 1e-12)));
+    if (width > 1.0)
+      nc[d] = std::max(nc[d], std::min<std::int32_t>(4, static_cast<std::int32_t>(L[d])));
+  }
+  return nc;
+}
 
 core::ParticleState initial_state(const core::Scene& scene) {
   const core::UnitSystem u = core::reduced_units(scene);

@@ -55,4 +55,10 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
 /// Initial state of a scene in reduced units (used by make_engine, and by the DEM engine).
 core::ParticleState initial_state(const core::Scene& scene);
 
+/// Cells per axis of the engine's grid for box edges L (reduced) and n particles: at least one
+/// diameter wide; in a dilute box (more than 64 cells per particle, phi < 0.008) all cells are
+/// widened by one factor, so that the grid's memory and the transits scale with N rather than
+/// with the volume. The engine needs at least 4 per axis (it refuses smaller boxes).
+[[nodiscard]] core::Int3 grid_cells(const core::Vec3& L, std::size_t n);
+
 }  // namespace granular::edmd

@@ -74,6 +74,20 @@ double plane_contact_time(double h0, double b, double c) {
 
 }  // namespace
 
+void ReferenceEngine::collide_pair(std::size_t i, std::size_t j, const core::Vec3& k,
+                                   const core::Vec3& dv) {
+  PairImpulse imp;
+  if (!s_.omega.empty()) {
+    imp = rough_collision(k, -dv, s_.omega[i], s_.omega[j], e_, mu_, beta0_, kappa_, 1.0);
+    s_.omega[i] += imp.dw;
+    s_.omega[j] += imp.dw;
+  } else {
+    imp = smooth_collision(k, -dv, e_);
+  }
+  s_.v[i] += imp.dv_i;
+  s_.v[j] += imp.dv_j;
+}
+
 ReferenceCollision ReferenceEngine::step_bounded() {
   const std::size_t n = s_.size();
   const core::Vec3 L = s_.box.length;
@@ -160,18 +174,7 @@ ReferenceCollision ReferenceEngine::step_bounded() {
     const auto j = static_cast<std::size_t>(ev.j);
     core::Vec3 dr = s_.x[j] - s_.x[i];
     xy_min_image(L, dr);
-    const core::Vec3 dv = s_.v[j] - s_.v[i];
-    const core::Vec3 k = dr.normalized();
-    PairImpulse imp;
-    if (!s_.omega.empty()) {
-      imp = rough_collision(k, -dv, s_.omega[i], s_.omega[j], e_, mu_, beta0_, kappa_, 1.0);
-      s_.omega[i] += imp.dw;
-      s_.omega[j] += imp.dw;
-    } else {
-      imp = smooth_collision(k, -dv, e_);
-    }
-    s_.v[i] += imp.dv_i;
-    s_.v[j] += imp.dv_j;
+    collide_pair(i, j, dr.normalized(), s_.v[j] - s_.v[i]);
   } else {
     const core::Wall& wall = bounds_.walls[static_cast<std::size_t>(ev.wall)];
     const core::Vec3 vw(wall.velocity_x, 0.0, 0.0);
@@ -239,17 +242,7 @@ ReferenceCollision ReferenceEngine::step() {
   core::Vec3 dr = s_.x[bj] - s_.x[bi];
   core::Vec3 dv = s_.v[bj] - s_.v[bi];
   reference_min_image(s_.box, shear_rate_, offset_at(s_.time), dr, dv);
-  const core::Vec3 k = dr.normalized();
-  PairImpulse imp;
-  if (!s_.omega.empty()) {
-    imp = rough_collision(k, -dv, s_.omega[bi], s_.omega[bj], e_, mu_, beta0_, kappa_, 1.0);
-    s_.omega[bi] += imp.dw;
-    s_.omega[bj] += imp.dw;
-  } else {
-    imp = smooth_collision(k, -dv, e_);
-  }
-  s_.v[bi] += imp.dv_i;
-  s_.v[bj] += imp.dv_j;
+  collide_pair(bi, bj, dr.normalized(), dv);
   return {s_.time, static_cast<std::int64_t>(bi), static_cast<std::int64_t>(bj)};
 }
 

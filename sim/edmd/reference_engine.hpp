@@ -50,6 +50,8 @@ class ReferenceEngine {
 
  private:
   ReferenceCollision step_bounded();
+  /// Applies the pair rule to i and j (unit vector k from i to j, dv = v_j - v_i).
+  void collide_pair(std::size_t i, std::size_t j, const core::Vec3& k, const core::Vec3& dv);
 
   core::ParticleState s_;
   double shear_rate_ = 0.0;
