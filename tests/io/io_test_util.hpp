@@ -131,6 +131,17 @@ struct ChildResult {
   }
 };
 
+/// Waits for child `pid` and returns how it ended with what it wrote to `log`.
+inline ChildResult wait_for_child(pid_t pid, const std::string& log) {
+  ChildResult r;
+  if (::waitpid(pid, &r.status, 0) != pid) ADD_FAILURE() << "waitpid failed for child " << pid;
+  std::ifstream in(log);
+  std::ostringstream text;
+  text << in.rdbuf();
+  r.err = text.str();
+  return r;
+}
+
 /// Runs `body` (returning the exit code) in a forked child and ends the child with std::exit,
 /// so that HDF5's library shutdown (an atexit handler) runs there: a crash or a complaint of the
 /// shutdown shows in the result instead of killing the test binary.
@@ -150,13 +161,7 @@ ChildResult run_in_child(const std::filesystem::path& dir, F&& body) {
     }
     std::exit(code);
   }
-  ChildResult r;
-  ::waitpid(pid, &r.status, 0);
-  std::ifstream in(log);
-  std::ostringstream text;
-  text << in.rdbuf();
-  r.err = text.str();
-  return r;
+  return wait_for_child(pid, log);
 }
 
 /// A child that hit a write failure exited 0 (its checks passed), named the file, and printed

@@ -384,15 +384,7 @@ TEST(Checkpoint, CorruptedMetadataIsReportedAndShutdownIsQuiet) {
   ::unsetenv("GRANULAR_TEST_CORRUPT_FILE");
   ::unsetenv("GRANULAR_TEST_CORRUPT_LOG");
   ASSERT_EQ(spawned, 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  std::ifstream in(log);
-  const std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status << "; stderr:\n"
-                                                             << err;
-  EXPECT_NE(err.find(path), std::string::npos) << err;
-  EXPECT_EQ(err.find("infinite loop"), std::string::npos) << err;
-  EXPECT_EQ(err.find("HDF5-DIAG"), std::string::npos) << err;
+  test::expect_clean_failure(test::wait_for_child(pid, log), path);
 }
 
 TEST(Checkpoint, ArraysDifferingFromTheManifestAreRejected) {

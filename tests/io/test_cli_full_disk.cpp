@@ -12,8 +12,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,14 +20,10 @@
 namespace granular::io {
 namespace {
 
-struct RunResult {
-  int status = 0;      // as from waitpid: the binary itself, no shell in between
-  std::string output;  // stdout and stderr
-};
-
-/// Runs `granular run` on the small scene with output into `out_dir`; the combined output goes
-/// through `log` (outside the full file system).
-RunResult run_granular(const std::string& out_dir, const std::string& log) {
+/// Runs `granular run` on the small scene with output into `out_dir`; the combined stdout and
+/// stderr go through `log` (outside the full file system) into ChildResult::err, and the status
+/// is the binary's own (no shell in between).
+test::ChildResult run_granular(const std::string& out_dir, const std::string& log) {
   const std::string scene = std::string(GRANULAR_SOURCE_DIR) + "/data/scenes/default.toml";
   std::vector<std::string> args = {GRANULAR_BINARY,
                                    "run",
@@ -60,13 +54,7 @@ RunResult run_granular(const std::string& out_dir, const std::string& log) {
     ::execv(argv[0], argv.data());
     ::_exit(121);
   }
-  RunResult r;
-  ::waitpid(pid, &r.status, 0);
-  std::ifstream in(log);
-  std::ostringstream text;
-  text << in.rdbuf();
-  r.output = text.str();
-  return r;
+  return test::wait_for_child(pid, log);
 }
 
 TEST(CliFullDisk, RunOnFullTmpfsFailsCleanly) {
@@ -74,15 +62,13 @@ TEST(CliFullDisk, RunOnFullTmpfsFailsCleanly) {
   if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
   const test::ScratchDir dir;  // the log lives outside the full file system
   const std::string out = fs.file("out");
-  const RunResult r = run_granular(out, dir.file("log.txt"));
-  ASSERT_TRUE(WIFEXITED(r.status)) << "killed by signal " << WTERMSIG(r.status) << ":\n"
-                                   << r.output;
-  EXPECT_NE(WEXITSTATUS(r.status), 0) << r.output;
-  EXPECT_NE(r.output.find("No space left on device"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(out + "/"), std::string::npos) << "message names no output file:\n"
-                                                         << r.output;
-  EXPECT_EQ(r.output.find("infinite loop"), std::string::npos) << r.output;
-  EXPECT_EQ(r.output.find("HDF5-DIAG"), std::string::npos) << r.output;
+  const test::ChildResult r = run_granular(out, dir.file("log.txt"));
+  ASSERT_TRUE(WIFEXITED(r.status)) << "killed by signal " << WTERMSIG(r.status) << ":\n" << r.err;
+  EXPECT_NE(WEXITSTATUS(r.status), 0) << r.err;
+  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(out + "/"), std::string::npos) << "message names no output file:\n" << r.err;
+  EXPECT_EQ(r.err.find("infinite loop"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << r.err;
   // A failed checkpoint write leaves no temporary file behind.
   EXPECT_FALSE(std::filesystem::exists(out + "/checkpoint.h5.tmp"));
 }
@@ -90,11 +76,11 @@ TEST(CliFullDisk, RunOnFullTmpfsFailsCleanly) {
 TEST(CliFullDisk, SameRunSucceedsWithSpace) {
   // The control: the command itself is fine where there is room.
   const test::ScratchDir dir;
-  const RunResult r = run_granular(dir.file("out"), dir.file("log.txt"));
-  ASSERT_TRUE(WIFEXITED(r.status)) << r.output;
+  const test::ChildResult r = run_granular(dir.file("out"), dir.file("log.txt"));
+  ASSERT_TRUE(WIFEXITED(r.status)) << r.err;
   ASSERT_NE(WEXITSTATUS(r.status), 120) << "cannot write the log";
   ASSERT_NE(WEXITSTATUS(r.status), 121) << "cannot execute " << GRANULAR_BINARY;
-  EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.output;
+  EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.err;
   EXPECT_TRUE(std::filesystem::exists(dir.file("out/checkpoint.h5")));
   EXPECT_TRUE(std::filesystem::exists(dir.file("out/trajectory.h5")));
 }
