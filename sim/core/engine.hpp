@@ -24,6 +24,8 @@ struct EngineCounters {
   std::int64_t regularised = 0;      ///< collisions made elastic by the collapse guard
   std::int64_t rapid = 0;            ///< EDMD collisions closer than kCollapseGap to the
                                      ///< particle's previous one (signature of collapse)
+  std::int64_t wall_collisions = 0;  ///< EDMD collisions of a grain with a wall particle or a
+                                     ///< wall's backstop (not in `collisions`)
   std::int64_t steps = 0;            ///< DEM time steps
   std::int64_t force_evaluations = 0;///< DEM force-loop evaluations (RK stages count)
 };

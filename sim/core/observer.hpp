@@ -20,6 +20,10 @@ struct CollisionRecord {
   double energy_loss = 0.0;   ///< kinetic energy lost (>= 0)
   double normal_speed = 0.0;  ///< |k . V| before impact
   bool regularised = false;   ///< collapse guard made it elastic
+  int wall = -1;              ///< against a wall (j = -1): 0 bottom, 1 top; r_ij then points to
+                              ///< the wall particle (or the backstop's contact point) and
+                              ///< `impulse` is the momentum delivered to the wall
+  Vec3 wall_velocity = Vec3::Zero();  ///< that wall's velocity (energy loss is in its frame)
 };
 
 /// What the engine passes at each sample: a synchronised state plus run counters.

@@ -30,19 +30,105 @@ void require_range(double v, double lo, double hi, const std::string& key,
                    "allowed range " + range_text(lo, hi, unit) + (note.empty() ? "" : " " + note));
 }
 
+/// The wall geometry of a bounded scene against the engines' limits and the box.
+void validate_walls(const Scene& s, const Walls& w) {
+  namespace L = limits;
+  const double sigma = s.particles.diameter;
+  require(s.engine == EngineKind::kEdmd, "boundary.type", 0.0,
+          "\"walls\" is available for engine = \"edmd\"; the DEM engine has no walls yet");
+  require_range(w.bottom_velocity, -L::kMaxWallSpeed, L::kMaxWallSpeed, "boundary.bottom_velocity",
+                "m/s");
+  require_range(w.top_velocity, -L::kMaxWallSpeed, L::kMaxWallSpeed, "boundary.top_velocity",
+                "m/s");
+  require(w.top_velocity >= w.bottom_velocity, "boundary.top_velocity", w.top_velocity,
+          "must be >= boundary.bottom_velocity (" + format_value(w.bottom_velocity) +
+              " m/s): the shear rate is counted positive with u_x growing with z");
+  // sigma_w <= sigma: the contact distance (sigma + sigma_w)/2 then fits the engine's cells.
+  require_range(w.diameter / sigma, 0.1, 1.0, "boundary.wall_diameter", "sigma",
+                "(wall particles no larger than the grains)");
+  require_range(w.spacing / sigma, 0.5 * w.diameter / sigma, L::kMaxWallSpacing,
+                "boundary.wall_spacing", "sigma");
+  require(w.jitter_xy >= 0.0 && 2.0 * w.jitter_xy < w.spacing, "boundary.wall_jitter_xy",
+          w.jitter_xy / sigma, "allowed range [0, spacing/2) in sigma (sites must not cross)");
+  // A site jittered towards the interior must stay within the engine's wall layer of cells.
+  require_range(w.jitter_z / sigma, 0.0, 0.5, "boundary.wall_jitter_z", "sigma");
+  const Vec3 L_box = s.box_lengths() / sigma;
+  if (w.gap > 0.0) {
+    require_range(w.gap / sigma, 4.0, 1e5, "boundary.gap", "sigma");
+    require(L_box[0] > 0.0, "particles.solid_fraction", s.particles.solid_fraction,
+            "is below the wall layers' own share of the gap; raise it or widen the gap");
+  }
+  for (int d = 0; d < 3; ++d)
+    require(L_box[d] >= 4.0, "particles.count", static_cast<double>(s.particles.count),
+            "gives a box edge of " + format_value(L_box[d]) +
+                " sigma between these walls; the engines need at least 4 sigma per edge");
+  if (s.initial.placement == Placement::kFccMelt) {
+    // The lattice fills the slab that keeps every centre clear of the wall particles.
+    const double clear = 0.5 * (1.0 + w.diameter / sigma) + w.jitter_z / sigma;
+    const double h = L_box[2] - 2.0 * clear;
+    const double n = static_cast<double>(s.particles.count);
+    const double phi_slab = h > 0.0 ? n * kPi / (6.0 * L_box[0] * L_box[1] * h) : 1.0;
+    const double phi_max =
+        h > 0.0 ? fcc_layout(s.particles.count, {L_box[0], L_box[1], h}).max_solid_fraction : 0.0;
+    require(phi_slab <= phi_max, "particles.solid_fraction", s.particles.solid_fraction,
+            "the FCC-melt initial state between these walls reaches at most phi = " +
+                format_value(phi_max) + " inside the gap (the grains alone fill " +
+                format_value(phi_slab) + ")");
+    require_range(s.initial.melt_collisions_per_particle, 0.0, L::kMaxMeltCollisions,
+                  "initial.melt_collisions_per_particle");
+  }
+}
+
 }  // namespace
 
 double Scene::shear_rate() const {
   if (const auto* le = std::get_if<LeesEdwards>(&boundary)) return le->shear_rate;
+  if (const auto* w = std::get_if<Walls>(&boundary)) {
+    const double lz = box_lengths()[2];
+    return lz > 0.0 ? (w->top_velocity - w->bottom_velocity) / lz : 0.0;
+  }
   return 0.0;
+}
+
+Vec3 Scene::gravity() const {
+  if (const auto* g = std::get_if<UniformGravity>(&body_force)) return g->g;
+  return Vec3::Zero();
 }
 
 Vec3 Scene::box_lengths() const {
   const auto& p = particles;
-  const double volume =
-      static_cast<double>(p.count) * kPi * p.diameter * p.diameter * p.diameter / (6.0 * p.solid_fraction);
-  const double c = std::cbrt(volume / (p.box_aspect[0] * p.box_aspect[1] * p.box_aspect[2]));
-  return {c * p.box_aspect[0], c * p.box_aspect[1], c * p.box_aspect[2]};
+  const auto& a = p.box_aspect;
+  const double grains = static_cast<double>(p.count) * kPi * p.diameter * p.diameter * p.diameter / 6.0;
+  const auto* walls = std::get_if<Walls>(&boundary);
+  if (walls == nullptr) {
+    const double c = std::cbrt(grains / p.solid_fraction / (a[0] * a[1] * a[2]));
+    return {c * a[0], c * a[1], c * a[2]};
+  }
+  // Hemisphere volume of both walls per unit wall area: 2 (pi sigma_w^3/12) / spacing^2.
+  const double sw = walls->diameter, sp = walls->spacing;
+  const double per_area = (sp > 0.0) ? kPi * sw * sw * sw / (6.0 * sp * sp) : 0.0;
+  if (walls->gap > 0.0) {
+    // phi Lx Ly Lz = grains + per_area Lx Ly, with Lx : Ly = a[0] : a[1].
+    const double lz = walls->gap;
+    const double area = grains / (p.solid_fraction * lz - per_area);
+    if (!(area > 0.0)) return {0.0, 0.0, lz};  // validate() reports it
+    const double lx = std::sqrt(area * a[0] / a[1]);
+    return {lx, area / lx, lz};
+  }
+  // Edges s a: phi a0 a1 a2 s^3 = grains + per_area a0 a1 s^2. The fixed point iteration
+  // s <- cbrt((grains / (a0 a1) + per_area s^2) / (phi a2)) contracts (its slope is
+  // 2/3 per_area / (phi a2 s) < 1 for any box that holds more than one layer).
+  double s = std::cbrt(grains / (p.solid_fraction * a[0] * a[1] * a[2]));
+  for (int it = 0; it < 200; ++it) {
+    const double next =
+        std::cbrt((grains / (a[0] * a[1]) + per_area * s * s) / (p.solid_fraction * a[2]));
+    if (std::abs(next - s) <= 1e-15 * s) {
+      s = next;
+      break;
+    }
+    s = next;
+  }
+  return {s * a[0], s * a[1], s * a[2]};
 }
 
 UnitSystem reduced_units(const Scene& scene) {
@@ -50,10 +136,13 @@ UnitSystem reduced_units(const Scene& scene) {
   u.length = scene.particles.diameter;
   u.mass = scene.particles.mass;
   const double g = scene.shear_rate();
+  const double grav = scene.gravity().norm();
   if (g > 0.0) {
     u.time = 1.0 / g;
   } else if (scene.initial.temperature > 0.0) {
     u.time = scene.particles.diameter / std::sqrt(scene.initial.temperature);
+  } else if (grav > 0.0) {
+    u.time = std::sqrt(scene.particles.diameter / grav);
   } else {
     u.time = 1.0;
   }
@@ -133,26 +222,30 @@ void validate(const Scene& s) {
                 "(0 = off; at most one time unit)");
 
   if (const auto* g = std::get_if<UniformGravity>(&s.body_force)) {
-    // In a periodic image stack nothing holds particles up: gravity needs walls (not yet).
-    require(g->g.norm() == 0.0, "gravity", g->g.norm(),
-            "gravity needs bounding walls, which this version does not provide");
+    require_range(g->g.norm(), 0.0, L::kMaxGravity, "gravity", "m/s^2");
+    // In a periodic image stack nothing holds the grains up: gravity needs walls.
+    require(g->g.norm() == 0.0 || s.bounded(), "gravity", g->g.norm(),
+            "needs boundary.type = \"walls\" (in a periodic box nothing holds the grains up)");
   }
 
-  if (init.placement == Placement::kFccMelt) {
+  if (const auto* w = std::get_if<Walls>(&s.boundary)) validate_walls(s, *w);
+
+  if (init.placement == Placement::kFccMelt && !s.bounded()) {
     const double phi_max = fcc_layout(p.count, p.box_aspect).max_solid_fraction;
     require(p.solid_fraction <= phi_max, "particles.solid_fraction", p.solid_fraction,
             "the FCC-melt initial state reaches at most " + format_value(phi_max) +
                 " for this N and box aspect");
     require_range(init.melt_collisions_per_particle, 0.0, L::kMaxMeltCollisions,
                   "initial.melt_collisions_per_particle");
-  } else {
+  } else if (init.placement == Placement::kRandom) {
     require(p.solid_fraction <= 0.30, "particles.solid_fraction", p.solid_fraction,
             "random sequential addition reaches at most 0.30 here; use initial.placement = "
             "\"fcc_melt\"");
   }
   if (init.velocity == VelocityInit::kPaperShear) {
     require(s.shear_rate() > 0.0, "initial.velocity", 0.0,
-            "\"paper_shear\" needs a Lees-Edwards shear rate; use \"maxwell\" with a temperature");
+            "\"paper_shear\" needs a shear rate (Lees-Edwards, or walls at different speeds); "
+            "use \"maxwell\" with a temperature");
     require_range(init.noise, 0.0, L::kMaxNoise, "initial.noise");
   }
 

@@ -75,7 +75,25 @@ struct Periodic {};
 struct LeesEdwards {
   double shear_rate = 0.0;  ///< gamma_dot [1/s]
 };
-using Boundary = std::variant<Periodic, LeesEdwards>;
+/// Two rough walls of wall particles at z = -+Lz/2 (the paper's Sec. IV; geometry in
+/// core/walls.hpp), moving along x at their own speeds; periodic in x and y only. The apparent
+/// shear rate is (top_velocity - bottom_velocity) / Lz, and the reduced units use it.
+///
+/// Solid fraction: ParticleSpec::solid_fraction counts the wall particles' hemispheres inside
+/// the gap, as the paper's phi does: phi = (N pi sigma^3/6 + V_w) / (Lx Ly Lz), with V_w the
+/// volume of the hemispheres of both walls (pi sigma_w^3/12 each, one site per spacing^2 of
+/// wall area). Scene::box_lengths() solves that for the box; the site count of a wall is
+/// rounded to whole sites per edge, so the run reports the exact phi of its box.
+struct Walls {
+  double bottom_velocity = 0.0;  ///< [m/s] along x
+  double top_velocity = 0.0;     ///< [m/s] along x; >= bottom_velocity
+  double gap = 0.0;              ///< Lz [m]; 0: from N, phi and box_aspect
+  double diameter = 0.0;         ///< sigma_w [m]
+  double spacing = 0.0;          ///< a, nominal site spacing [m]
+  double jitter_xy = 0.0;        ///< largest in-plane site displacement [m]
+  double jitter_z = 0.0;         ///< largest site displacement towards the interior [m]
+};
+using Boundary = std::variant<Periodic, LeesEdwards, Walls>;
 
 // ---- body force --------------------------------------------------------------------------
 struct NoGravity {};
@@ -140,10 +158,16 @@ struct Scene {
   std::string name;         ///< free text
   std::string source_text;  ///< the resolved scene as TOML (after --set overrides)
 
-  /// Shear rate gamma_dot [1/s], 0 when the boundary does not shear.
+  /// Shear rate gamma_dot [1/s], 0 when the boundary does not shear (between walls: the
+  /// apparent rate, wall speed difference over the gap).
   [[nodiscard]] double shear_rate() const;
-  /// Box edge lengths [m] from N, sigma, phi and box_aspect.
+  /// Box edge lengths [m] from N, sigma, phi and box_aspect (between walls: phi counts the
+  /// wall layers, and a given gap fixes Lz; see Walls).
   [[nodiscard]] Vec3 box_lengths() const;
+  /// True between walls (boundary Walls).
+  [[nodiscard]] bool bounded() const { return std::holds_alternative<Walls>(boundary); }
+  /// Gravity [m/s^2] (zero without a body force).
+  [[nodiscard]] Vec3 gravity() const;
 };
 
 /// Allowed ranges of the scene inputs that have no natural bound, shared by the scene-file
@@ -194,6 +218,13 @@ inline constexpr double kMinSampleInterval = 1e-6;
 inline constexpr double kMaxSamples = 1e7;
 /// Production stop by collisions per particle: 1e7 is far beyond any converged average.
 inline constexpr double kMaxCollisionsPerParticle = 1e7;
+/// Gravity [m/s^2]: up to 1e4 g (centrifuges).
+inline constexpr double kMaxGravity = 1e5;
+/// Wall speeds [m/s].
+inline constexpr double kMaxWallSpeed = 1e4;
+/// Largest in-plane spacing of wall particles, in particle diameters: beyond it the wall is a
+/// flat backstop with a few bumps, which the engines can run but nobody means.
+inline constexpr double kMaxWallSpacing = 10.0;
 /// Wall-clock seconds between progress lines.
 inline constexpr double kMaxProgressInterval = 1e6;
 }  // namespace limits

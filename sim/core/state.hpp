@@ -22,11 +22,16 @@ struct UnitSystem {
   double time = 1.0;    ///< [s]  (= 1/gamma_dot for sheared scenes)
 };
 
-/// Periodic box with an optional Lees-Edwards shear along x with gradient z.
+/// Periodic box with an optional Lees-Edwards shear along x with gradient z, or (bounded) a
+/// box periodic in x and y between two walls at z = -+Lz/2.
 struct Box {
   Vec3 length = Vec3::Ones();  ///< edge lengths (reduced)
-  double shear_rate = 0.0;     ///< reduced gamma_dot (1 for sheared scenes, 0 otherwise)
-  double le_offset = 0.0;      ///< current LE image offset along x, in [0, Lx)
+  double shear_rate = 0.0;     ///< reduced gamma_dot (1 for sheared scenes, 0 otherwise);
+                               ///< between walls the apparent rate, no Lees-Edwards images
+  double le_offset = 0.0;      ///< current LE image offset along x, in [0, Lx) (0 between walls)
+  bool bounded = false;        ///< walls at z = -+Lz/2, z not periodic
+  double flow_offset = 0.0;    ///< wall-to-wall linear profile u_x = flow_offset + shear_rate z
+                               ///< (the mean of the wall speeds; 0 for Lees-Edwards)
 };
 
 /// Synchronised particle state (all particles at `time`).

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "sim/core/constants.hpp"
+#include "sim/core/engine.hpp"
 
 namespace granular::core {
 
@@ -50,6 +51,30 @@ Wall make_wall(const WallSpec& spec, double lx, double ly, double lz, int side, 
       w.sites.emplace_back(x, y, z);
     }
   return w;
+}
+
+std::vector<Wall> make_walls(const Scene& scene) {
+  const auto* w = std::get_if<Walls>(&scene.boundary);
+  if (w == nullptr) return {};
+  const UnitSystem u = reduced_units(scene);
+  const Vec3 L = scene.box_lengths() / u.length;
+  WallSpec spec;
+  spec.diameter = w->diameter / u.length;
+  spec.spacing = w->spacing / u.length;
+  spec.jitter_xy = w->jitter_xy / u.length;
+  spec.jitter_z = w->jitter_z / u.length;
+  spec.seed = scene.seed;
+  const double to_reduced = u.time / u.length;
+  std::vector<Wall> walls;
+  walls.push_back(make_wall(spec, L[0], L[1], L[2], -1, w->bottom_velocity * to_reduced));
+  walls.push_back(make_wall(spec, L[0], L[1], L[2], +1, w->top_velocity * to_reduced));
+  return walls;
+}
+
+double bounded_solid_fraction(std::size_t n, const std::vector<Wall>& walls, const Vec3& L) {
+  double v = static_cast<double>(n) * kPi / 6.0;
+  for (const auto& w : walls) v += w.wall_volume();
+  return v / L.prod();
 }
 
 }  // namespace granular::core

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim/core/scene.hpp"
 #include "sim/core/vec.hpp"
 
 namespace granular::core {
@@ -50,5 +51,14 @@ struct Wall {
 /// array overlap by more than their diameter (2 jitter_xy >= spacing).
 [[nodiscard]] Wall make_wall(const WallSpec& spec, double lx, double ly, double lz, int side,
                              double velocity_x);
+
+/// The two walls of a bounded scene in reduced units (sigma = 1, time core::reduced_units()),
+/// bottom first; empty for the other boundaries. Seeded by the scene's seed.
+[[nodiscard]] std::vector<Wall> make_walls(const Scene& scene);
+
+/// Solid fraction of a bounded box counting the wall particles' hemispheres (see Walls), for
+/// n grains of diameter 1 in a box of edges L (reduced).
+[[nodiscard]] double bounded_solid_fraction(std::size_t n, const std::vector<Wall>& walls,
+                                            const Vec3& L);
 
 }  // namespace granular::core

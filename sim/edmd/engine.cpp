@@ -11,11 +11,13 @@
 #include "sim/core/error.hpp"
 #include "sim/core/interrupt.hpp"
 #include "sim/core/lattice.hpp"
+#include "sim/core/walls.hpp"
 #include "sim/edmd/cell_rows.hpp"
 #include "sim/edmd/collision_rules.hpp"
 #include "sim/edmd/event_queue.hpp"
 #include "sim/edmd/prediction.hpp"
 #include "sim/edmd/scan_kernel.hpp"
+#include "sim/edmd/wall_collision.hpp"
 
 namespace granular::edmd {
 namespace {
@@ -32,6 +34,23 @@ struct Physics {
   double mu = 0.0;
   double beta0 = -1.0;
   double tc = 0.0;  ///< collapse guard (reduced time)
+  /// Bounded mode: walls (bottom, top) at z = -+Lz/2, z not periodic, no Lees-Edwards
+  /// (shear_rate above is then 0; the walls' speeds drive the flow).
+  std::vector<core::Wall> walls;
+  Vec3 gravity = Vec3::Zero();  ///< uniform acceleration of the free particles (bounded only)
+};
+
+/// The wall particles of one wall, binned on the engine's x-y cell grid in the wall's own frame
+/// (the sites do not move in it): a free particle in the wall's layer of cells tracks the
+/// column of this grid it faces (like the Lees-Edwards strip) and tests the 3 x 3 cells around.
+struct WallGrid {
+  int side = -1;
+  double vx = 0.0;         ///< wall speed along x
+  double contact_z = 0.0;  ///< centre height of a grain touching the backstop
+  double sigma_c = 1.0;    ///< contact distance grain - wall particle, (1 + sigma_w)/2
+  std::int32_t first = 0;  ///< obstacle index of the wall's first site
+  std::vector<std::int32_t> start;  ///< per cell (x fastest): first site; one past the end last
+  std::vector<Vec3> sites;          ///< wall-frame positions at t = 0, grouped by cell
 };
 
 /// The pending event of one particle.
@@ -42,6 +61,12 @@ struct PendingEvent {
   std::uint32_t partner_count = 0;
   std::int8_t transit_kind = -1;  ///< 2*d + (up ? 1 : 0) for axis d, 6/7 for strip -/+
 };
+
+/// Partners below -1 are obstacles of the walls (which never change, so such a prediction is
+/// only invalidated by its owner's own collisions): partner = -2 - o, with o the index of a wall
+/// particle (walls in order) or, past all of them, of a wall's backstop plane.
+constexpr std::int32_t obstacle_partner(std::int32_t o) { return -2 - o; }
+constexpr std::int32_t obstacle_of(std::int32_t partner) { return -2 - partner; }
 
 /// Events per particle between two relabellings of the particles in cell order. A relabelling
 /// is a full restore (N predictions), about 1 % of the work at this period; it keeps the
@@ -63,7 +88,11 @@ template <class Rest, bool kRough>
 class EdmdEngine final : public core::Engine {
  public:
   EdmdEngine(const Physics& phys, Rest rest, const core::ParticleState& s)
-      : phys_(phys), rest_(rest) {
+      : phys_(phys),
+        rest_(rest),
+        bounded_(!phys.walls.empty()),
+        gravity_(!phys.walls.empty() && phys.gravity.squaredNorm() > 0.0),
+        g_(gravity_ ? phys.gravity : Vec3::Zero()) {
     restore(s, {});
   }
 
@@ -105,7 +134,11 @@ class EdmdEngine final : public core::Engine {
           predict(i);
           continue;
         }
-        collide(i, static_cast<std::size_t>(ev.partner));
+        if (ev.partner < -1) {
+          wall_collide(i, obstacle_of(ev.partner));
+        } else {
+          collide(i, static_cast<std::size_t>(ev.partner));
+        }
       } else {
         set_now(ev.t_transit);
         transit(i, ev.transit_kind);
@@ -123,6 +156,12 @@ class EdmdEngine final : public core::Engine {
       const HotSlot& h = rows_.at(k);
       sync_.x[i] = h.x + h.v * (time_ - h.t);
       sync_.v[i] = h.v;
+      if (gravity_) {
+        // The stored states are in the frame falling freely since t0_ (see lab_position()).
+        const double tau = time_ - t0_;
+        sync_.x[i] += (0.5 * tau * tau) * g_;
+        sync_.v[i] += tau * g_;
+      }
       if constexpr (kRough) sync_.omega[i] = spin_[k];
       sync_.image[i] = image_[k];
       sync_.le_shift_x[i] = le_shift_[k];
@@ -172,7 +211,7 @@ class EdmdEngine final : public core::Engine {
       for (std::size_t k = 0; k < n_; ++k)
         for (int d = 0; d < 3; ++d) sp.push_back(spin_[k][d]);
     }
-    e.real["edmd.scalars"] = {time_, now_, last_event_time_};
+    e.real["edmd.scalars"] = {time_, now_, last_event_time_, t0_};
     e.integer["edmd.scalars"] = {stalled_, next_relabel_,
                                  static_cast<std::int64_t>(rows_.capacity())};
     return e;
@@ -197,6 +236,7 @@ class EdmdEngine final : public core::Engine {
   void rebuild(const core::ParticleState& s, const core::RestartExtra& extra) {
     adopt(s);
     time_ = s.time;
+    t0_ = s.time;  // the falling frame (gravity) coincides with the lab frame at the start
     set_now(s.time);  // after setup_grid(): offset() needs 1 / Lx
     std::vector<Int3> cell_of_id(n_);
     std::vector<std::size_t> key(n_);
@@ -237,15 +277,8 @@ class EdmdEngine final : public core::Engine {
     ncoll_.assign(n_, 0);
     rapid_.assign(n_, 0);
     if (auto it = extra.integer.find("counters");
-        it != extra.integer.end() && it->second.size() == 6) {
-      const auto& c = it->second;
-      counters_.events = c[0];
-      counters_.collisions = c[1];
-      counters_.cell_crossings = c[2];
-      counters_.invalid_events = c[3];
-      counters_.regularised = c[4];
-      counters_.rapid = c[5];
-    }
+        it != extra.integer.end() && (it->second.size() == 6 || it->second.size() == 7))
+      set_counters(it->second);
     const std::int64_t period = relabel_period();
     next_relabel_ = (counters_.events / period + 1) * period;
     strip_.assign(n_, -1);
@@ -278,12 +311,24 @@ class EdmdEngine final : public core::Engine {
     setup_grid();
   }
 
+  /// Counters from their restart array (6 entries before the wall collisions were counted).
+  void set_counters(const std::vector<std::int64_t>& c) {
+    counters_.events = c[0];
+    counters_.collisions = c[1];
+    counters_.cell_crossings = c[2];
+    counters_.invalid_events = c[3];
+    counters_.regularised = c[4];
+    counters_.rapid = c[5];
+    counters_.wall_collisions = c.size() > 6 ? c[6] : 0;
+  }
+
   /// What a relabelling carries over: the counters and the last collision times (by id).
   [[nodiscard]] core::RestartExtra relabel_extra() const {
     core::RestartExtra e;
     e.integer["counters"] = {counters_.events,         counters_.collisions,
                              counters_.cell_crossings, counters_.invalid_events,
-                             counters_.regularised,    counters_.rapid};
+                             counters_.regularised,    counters_.rapid,
+                             counters_.wall_collisions};
     std::vector<double> t_last(n_);
     for (std::size_t k = 0; k < n_; ++k) t_last[static_cast<std::size_t>(id_[k])] = t_last_coll_[k];
     e.real["t_last_collision"] = std::move(t_last);
@@ -319,9 +364,14 @@ class EdmdEngine final : public core::Engine {
     const auto& tl = real("edmd.t_last_collision", n);
     const auto& ev_i = integer("edmd.events", 3 * n);
     const auto& per = integer("edmd.labels", 11 * n);
-    const auto& scal = real("edmd.scalars", 3);
+    // Checkpoints written before the bounded scenes hold 3 scalars and 6 counters.
+    const auto scal_it = extra.real.find("edmd.scalars");
+    const auto& scal =
+        real("edmd.scalars", scal_it != extra.real.end() && scal_it->second.size() == 3 ? 3 : 4);
     const auto& iscal = integer("edmd.scalars", 3);
-    const auto& cnt = integer("counters", 6);
+    const auto cnt_it = extra.integer.find("counters");
+    const auto& cnt =
+        integer("counters", cnt_it != extra.integer.end() && cnt_it->second.size() == 6 ? 6 : 7);
     const std::vector<double>* spin = kRough ? &real("edmd.spin", 3 * n) : nullptr;
 
     adopt(s);
@@ -329,15 +379,11 @@ class EdmdEngine final : public core::Engine {
     if (time_ != s.time) fail("belong to t = " + std::to_string(time_) + ", not to the state's t");
     set_now(scal[1]);
     last_event_time_ = scal[2];
+    t0_ = scal.size() > 3 ? scal[3] : 0.0;
     stalled_ = iscal[0];
     next_relabel_ = iscal[1];
     const auto cap = static_cast<std::size_t>(std::clamp<std::int64_t>(iscal[2], 0, 32767));
-    counters_.events = cnt[0];
-    counters_.collisions = cnt[1];
-    counters_.cell_crossings = cnt[2];
-    counters_.invalid_events = cnt[3];
-    counters_.regularised = cnt[4];
-    counters_.rapid = cnt[5];
+    set_counters(cnt);
 
     id_.resize(n_);
     cell_.resize(n_);
@@ -372,7 +418,8 @@ class EdmdEngine final : public core::Engine {
       ev.t_coll = ev_t[2 * k];
       ev.t_transit = ev_t[2 * k + 1];
       const std::int64_t partner = ev_i[3 * k], kind = ev_i[3 * k + 2];
-      if (partner < -1 || partner >= static_cast<std::int64_t>(n_) || kind < -1 || kind > kStripUp)
+      if (partner < obstacle_partner(n_obstacles_ - 1) || partner >= static_cast<std::int64_t>(n_) ||
+          kind < -1 || kind > kStripUp)
         fail("have an invalid pending event at label " + std::to_string(k));
       ev.partner = static_cast<std::int32_t>(partner);
       ev.partner_count = static_cast<std::uint32_t>(ev_i[3 * k + 1]);
@@ -437,9 +484,39 @@ class EdmdEngine final : public core::Engine {
     dr[1] -= L[1] * round_to_int(dr[1] * inv_len_[1]);
   }
 
+  /// Position of particle i at time t in the frame of its stored state: the lab frame, or under
+  /// gravity the frame falling freely since t0_ (in it every grain flies in a straight line, so
+  /// grain pairs and the scan kernel need no gravity terms; walls and cells are in the lab).
   [[nodiscard]] Vec3 position(std::size_t i, double t) const {
     const HotSlot& h = rows_.at(i);
     return h.x + h.v * (t - h.t);
+  }
+  /// Lab-frame position and velocity of particle i at time t.
+  [[nodiscard]] Vec3 lab_position(std::size_t i, double t) const {
+    Vec3 x = position(i, t);
+    if (gravity_) x += (0.5 * (t - t0_) * (t - t0_)) * g_;
+    return x;
+  }
+  [[nodiscard]] Vec3 lab_velocity(std::size_t i, double t) const {
+    Vec3 v = rows_.at(i).v;
+    if (gravity_) v += (t - t0_) * g_;
+    return v;
+  }
+  /// x offset of wall w at time t, in [0, Lx) (the floor form of offset()).
+  [[nodiscard]] double wall_offset(std::size_t w, double t) const {
+    const double lx = box_.length[0];
+    const double s = walls_[w].vx * t;
+    double d = s - lx * std::floor(s * inv_len_[0]);
+    if (d >= lx) d -= lx;
+    if (d < 0.0) d += lx;
+    return d;
+  }
+  /// The wall whose layer of cells particle i is in (0 bottom, 1 top), or -1.
+  [[nodiscard]] int wall_layer(std::size_t i) const {
+    if (!bounded_) return -1;
+    if (cell_[i][2] == 0) return 0;
+    if (cell_[i][2] == nc_[2] - 1) return 1;
+    return -1;
   }
 
   /// Brings particle i's stored state up to now_ and returns it.
@@ -453,6 +530,8 @@ class EdmdEngine final : public core::Engine {
   void set_now(double t) {
     now_ = t;
     offset_now_ = offset(t);
+    if (bounded_)
+      for (std::size_t w = 0; w < 2; ++w) wall_off_now_[w] = wall_offset(w, t);
   }
 
   /// The scan packs slot indices into 26 bits (ScanList).
@@ -468,6 +547,17 @@ class EdmdEngine final : public core::Engine {
   void setup_grid() {
     const Vec3& L = box_.length;
     nc_ = grid_cells(L, n_);
+    if (bounded_) {
+      // A wall particle must be reachable from its wall's layer of cells only: the cells along z
+      // are at least the contact distance plus the sites' jitter towards the interior wide.
+      double reach = 1.0;
+      for (const auto& w : phys_.walls) {
+        double jz = 0.0;
+        for (const auto& x : w.sites) jz = std::max(jz, std::abs(x[2] - w.plane_z));
+        reach = std::max(reach, 0.5 * (1.0 + w.diameter) + jz);
+      }
+      nc_[2] = std::min(nc_[2], static_cast<std::int32_t>(std::floor(L[2] / reach * (1.0 - 1e-12))));
+    }
     for (int d = 0; d < 3; ++d) {
       if (nc_[d] < 4) {
         std::ostringstream m;
@@ -478,6 +568,41 @@ class EdmdEngine final : public core::Engine {
       cw_[d] = L[d] / nc_[d];
       inv_len_[d] = 1.0 / L[d];
     }
+    if (bounded_) setup_walls();
+  }
+
+  /// Bins the wall particles of each wall on the x-y cell grid of the wall's frame.
+  void setup_walls() {
+    walls_.assign(2, WallGrid{});
+    std::int32_t first = 0;
+    const auto cells = static_cast<std::size_t>(nc_[0]) * static_cast<std::size_t>(nc_[1]);
+    for (std::size_t w = 0; w < 2; ++w) {
+      const core::Wall& src = phys_.walls[w];
+      WallGrid& g = walls_[w];
+      g.side = src.side;
+      g.vx = src.velocity_x;
+      g.contact_z = src.backstop_contact_z();
+      g.sigma_c = 0.5 * (1.0 + src.diameter);
+      if (g.sigma_c > std::min(cw_[0], cw_[1]))
+        throw core::SimulationError("wall particles larger than the cells of the grid");
+      g.first = first;
+      std::vector<std::size_t> cell_of(src.sites.size());
+      g.start.assign(cells + 1, 0);
+      for (std::size_t k = 0; k < src.sites.size(); ++k) {
+        const Vec3& x = src.sites[k];
+        cell_of[k] = static_cast<std::size_t>(floor_cell(x[1], 1)) * static_cast<std::size_t>(nc_[0]) +
+                     static_cast<std::size_t>(floor_cell(x[0], 0));
+        ++g.start[cell_of[k] + 1];
+      }
+      for (std::size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
+      g.sites.resize(src.sites.size());
+      std::vector<std::int32_t> fill(g.start.begin(), g.start.end() - 1);
+      for (std::size_t k = 0; k < src.sites.size(); ++k)
+        g.sites[static_cast<std::size_t>(fill[cell_of[k]]++)] = src.sites[k];
+      first += static_cast<std::int32_t>(src.sites.size());
+    }
+    n_sites_ = first;
+    n_obstacles_ = first + 2;
   }
 
   [[nodiscard]] std::int32_t floor_cell(double x, int d) const {
@@ -487,7 +612,17 @@ class EdmdEngine final : public core::Engine {
 
   /// Strip cell: the x cell of the opposite boundary layer's grid that particle i faces across
   /// the sliding face (-1 when i is not in a boundary layer or there is no shear).
+  /// Between walls: the column of its wall's site grid that particle i faces (-1 when it is not
+  /// in a wall's layer of cells).
   [[nodiscard]] std::int32_t compute_strip(std::size_t i) const {
+    if (bounded_) {
+      const int w = wall_layer(i);
+      if (w < 0) return -1;
+      const double lx = box_.length[0];
+      double u = lab_position(i, now_)[0] - wall_off_now_[w];
+      u -= lx * std::floor((u + 0.5 * lx) * inv_len_[0]);
+      return floor_cell(u, 0);
+    }
     if (phys_.shear_rate == 0.0) return -1;
     const std::int32_t cz = cell_[i][2];
     const double d = offset_now_;
@@ -519,6 +654,7 @@ class EdmdEngine final : public core::Engine {
     std::int32_t cz[3];
     double sz[3];
     bool across[3];
+    bool absent[3];  ///< no cells there (beyond a wall)
     double svx[3];  ///< LE velocity jump of the image layer
     bool run[2];    ///< [across]: the 3 x cells are consecutive, in one row, with one image shift
   };
@@ -562,7 +698,8 @@ class EdmdEngine final : public core::Engine {
         side = 1.0;
       }
       p.cz[k] = z;
-      if (side != 0.0) {
+      p.absent[k] = bounded_ && side != 0.0;
+      if (side != 0.0 && !bounded_) {
         p.sz[k] = side * L[2];
         if (strip_[i] >= 0) {
           p.across[k] = true;
@@ -729,7 +866,7 @@ class EdmdEngine final : public core::Engine {
     // own row, and an early small best time lets the pre-test reject more of the rest.
     static constexpr int kOrder[3] = {1, 0, 2};
     for (const int kz : kOrder) {
-      if (kz < z0 || kz > z1) continue;
+      if (kz < z0 || kz > z1 || p.absent[kz]) continue;
       const int a = p.across[kz] ? 1 : 0;
       if (a && skip_across) continue;
       const double bz = p.sz[kz] - xi[2];
@@ -758,7 +895,50 @@ class EdmdEngine final : public core::Engine {
     const Vec3 vi = rows_.at(i).v;
     ScanBest best;
     scan_cells(i, xi, vi, 0, 2, 0, 2, 0, 2, false, best);
+    if (bounded_) scan_walls(i, best);
     finish_prediction(i, xi, best);
+  }
+
+  /// Between walls: the earliest contact of particle i (in a wall's layer of cells) with the
+  /// wall particles of the 3 x 3 cells of its wall's grid around it, or with the backstop.
+  /// Against a wall particle the relative acceleration is g (quartic, Eqs. 8-10), else the
+  /// relative motion is straight (quadratic).
+  void scan_walls(std::size_t i, ScanBest& best) const {
+    const int w = wall_layer(i);
+    if (w < 0) return;
+    const WallGrid& g = walls_[static_cast<std::size_t>(w)];
+    const Vec3 x = lab_position(i, now_);
+    const Vec3 v = lab_velocity(i, now_);
+    const double side = g.side;
+    const double tb =
+        plane_contact_time(side * (g.contact_z - x[2]), -side * v[2], -0.5 * side * g_[2]);
+    if (now_ + tb < best.t) {
+      best.t = now_ + tb;
+      best.partner = obstacle_partner(n_sites_ + w);
+    }
+    const Vec3 dv(v[0] - g.vx, v[1], v[2]);
+    const double off = wall_off_now_[w];
+    const Vec3& L = box_.length;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const std::int32_t cy = (cell_[i][1] + dy + nc_[1]) % nc_[1];
+      for (int dx = -1; dx <= 1; ++dx) {
+        const std::int32_t cx = (strip_[i] + dx + nc_[0]) % nc_[0];
+        const auto c = static_cast<std::size_t>(cy) * static_cast<std::size_t>(nc_[0]) +
+                       static_cast<std::size_t>(cx);
+        for (std::int32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
+          const Vec3& site = g.sites[static_cast<std::size_t>(k)];
+          Vec3 dr(x[0] - (site[0] + off), x[1] - site[1], x[2] - site[2]);
+          dr[0] -= L[0] * round_to_int(dr[0] * inv_len_[0]);
+          dr[1] -= L[1] * round_to_int(dr[1] * inv_len_[1]);
+          const double t = gravity_ ? quartic_contact_time(dr, dv, g_, g.sigma_c)
+                                    : quadratic_contact_time(dr, dv, g.sigma_c);
+          if (now_ + t < best.t) {
+            best.t = now_ + t;
+            best.partner = obstacle_partner(g.first + k);
+          }
+        }
+      }
+    }
   }
 
   /// Re-prediction after a transit that only made new cells adjacent (velocity unchanged): the
@@ -780,8 +960,10 @@ class EdmdEngine final : public core::Engine {
     }
     const int f = dir + 1;
     if (d == 3) {  // strip transit: the across layer's column strip + dir
-      const int kz = cell_[i][2] == nc_[2] - 1 ? 2 : 0;
-      scan_cells(i, xi, vi, kz, kz, 0, 2, f, f, false, best);
+      if (!bounded_) {  // between walls the strip is the wall column: only scan_walls() below
+        const int kz = cell_[i][2] == nc_[2] - 1 ? 2 : 0;
+        scan_cells(i, xi, vi, kz, kz, 0, 2, f, f, false, best);
+      }
     } else if (d == 0) {
       // Across-LE cells are indexed by the strip, which an x transit does not change.
       scan_cells(i, xi, vi, 0, 2, 0, 2, f, f, true, best);
@@ -792,6 +974,8 @@ class EdmdEngine final : public core::Engine {
       // or leaving a boundary layer only adds or drops the strip cells, computed afresh.
       scan_cells(i, xi, vi, f, f, 0, 2, 0, 2, false, best);
     }
+    // All nine wall cells (a superset of the new ones; few sites, and only in a wall layer).
+    if (bounded_) scan_walls(i, best);
     finish_prediction(i, xi, best);
   }
 
@@ -807,12 +991,19 @@ class EdmdEngine final : public core::Engine {
       ev.t_coll = best.t;
       ev.partner = best.partner;
       ev.partner_count = ncoll_[static_cast<std::size_t>(best.partner)];
+    } else if (best.partner < -1) {  // a wall particle or a backstop
+      ev.t_coll = best.t;
+      ev.partner = best.partner;
     }
     next_transit(i, xi, ev);
     queue_.update(i, std::min(ev.t_coll, ev.t_transit));
   }
 
   void next_transit(std::size_t i, const Vec3& xi, PendingEvent& ev) const {
+    if (bounded_) {
+      next_transit_bounded(i, ev);
+      return;
+    }
     const Vec3& v = rows_.at(i).v;
     double best = kNever;
     std::int8_t kind = -1;
@@ -855,6 +1046,40 @@ class EdmdEngine final : public core::Engine {
       }
     }
     ev.t_transit = now_ + std::max(best, 0.0);
+    ev.transit_kind = kind;
+  }
+
+  /// next_transit() between walls: no faces beyond the walls, the wall column as the strip, and
+  /// under gravity parabolic flights in the lab frame (each face crossing is a root of a
+  /// quadratic, plane_contact_time()).
+  void next_transit_bounded(std::size_t i, PendingEvent& ev) const {
+    const Vec3 x = lab_position(i, now_);
+    const Vec3 v = lab_velocity(i, now_);
+    double best = kNever;
+    std::int8_t kind = -1;
+    auto consider = [&](double t, int k) {
+      if (t < best) {
+        best = t;
+        kind = static_cast<std::int8_t>(k);
+      }
+    };
+    for (int d = 0; d < 3; ++d) {
+      const double lo = -0.5 * box_.length[d] + cell_[i][d] * cw_[d];
+      const double a = 0.5 * g_[d];
+      if (d != 2 || cell_[i][2] != 0) consider(plane_contact_time(x[d] - lo, v[d], a), 2 * d);
+      if (d != 2 || cell_[i][2] != nc_[2] - 1)
+        consider(plane_contact_time(lo + cw_[d] - x[d], -v[d], -a), 2 * d + 1);
+    }
+    if (strip_[i] >= 0) {
+      const auto& g = walls_[static_cast<std::size_t>(wall_layer(i))];
+      const double lx = box_.length[0];
+      double rel = x[0] - wall_off_now_[wall_layer(i)] - (-0.5 * lx + (strip_[i] + 0.5) * cw_[0]);
+      rel -= lx * round_to_int(rel * inv_len_[0]);
+      const double vu = v[0] - g.vx, a = 0.5 * g_[0];
+      consider(plane_contact_time(rel + 0.5 * cw_[0], vu, a), kStripDown);
+      consider(plane_contact_time(0.5 * cw_[0] - rel, -vu, -a), kStripUp);
+    }
+    ev.t_transit = now_ + best;
     ev.transit_kind = kind;
   }
 
@@ -915,6 +1140,69 @@ class EdmdEngine final : public core::Engine {
     predict_pair(i, j);
   }
 
+  /// Collision of particle i with obstacle o (a wall particle or a backstop): the wall rule
+  /// (wall_collision.hpp, the infinite-mass limit of the pair rule) with the wall's velocity.
+  void wall_collide(std::size_t i, std::int32_t o) {
+    HotSlot& h = sync(i);
+    const Vec3 x = lab_position(i, now_);
+    const Vec3 v = lab_velocity(i, now_);
+    const bool plane = o >= n_sites_;
+    const std::size_t w = plane ? static_cast<std::size_t>(o - n_sites_)
+                                : (o >= walls_[1].first ? 1 : 0);
+    const WallGrid& g = walls_[w];
+    Vec3 k(0.0, 0.0, static_cast<double>(g.side));
+    Vec3 r = 0.5 * k;  // to the contact point on the backstop
+    if (!plane) {
+      const Vec3& site = g.sites[static_cast<std::size_t>(o - g.first)];
+      const Vec3& L = box_.length;
+      r = Vec3(site[0] + wall_off_now_[w] - x[0], site[1] - x[1], site[2] - x[2]);
+      r[0] -= L[0] * round_to_int(r[0] * inv_len_[0]);
+      r[1] -= L[1] * round_to_int(r[1] * inv_len_[1]);
+      k = r / r.norm();
+    }
+    const Vec3 vw(g.vx, 0.0, 0.0);
+    const double vn = k.dot(v - vw);
+    double e = rest_(vn);
+    bool regularised = false;
+    if (phys_.tc > 0.0 && now_ - t_last_coll_[i] < phys_.tc) {
+      e = 1.0;
+      regularised = true;
+      ++counters_.regularised;
+    }
+    WallCollisionResult res;
+    double rot_before = 0.0;
+    if constexpr (kRough) {
+      rot_before = rotational_energy(i);
+      res = wall_collision(k, v, spin_[i], vw, e, phys_.mu, phys_.beta0, phys_.kappa, 1.0);
+      spin_[i] += res.domega;
+    } else {
+      res = wall_collision(k, v, Vec3::Zero(), vw, e, 0.0, -1.0, phys_.kappa, 1.0);
+    }
+    h.v += res.dv;
+    ++ncoll_[i];
+    ++counters_.wall_collisions;
+    track_collapse(i);
+    if (!observers_.empty()) {
+      core::CollisionRecord rec;
+      rec.t = now_;
+      rec.i = static_cast<std::size_t>(id_[i]);
+      rec.j = -1;
+      rec.wall = static_cast<int>(w);
+      rec.r_ij = r;
+      rec.impulse = -res.dv;  // momentum to the wall (m = 1)
+      rec.wall_velocity = vw;
+      const Vec3 after = v + res.dv - vw;
+      double de = 0.5 * ((v - vw).squaredNorm() - after.squaredNorm());  // in the wall's frame
+      if constexpr (kRough) de += rot_before - rotational_energy(i);
+      rec.energy_loss = de;
+      rec.normal_speed = vn;
+      rec.regularised = regularised;
+      for (auto* ob : observers_) ob->on_collision(rec);
+    }
+    t_last_coll_[i] = now_;
+    predict(i);
+  }
+
   [[nodiscard]] double rotational_energy(std::size_t i) const {
     // I = kappa m sigma^2 / 4 with m = sigma = 1
     return 0.125 * phys_.kappa * spin_[i].squaredNorm();
@@ -971,6 +1259,9 @@ class EdmdEngine final : public core::Engine {
     HotSlot h = rows_.remove(cell_[i], i);
     bool sheared_wrap = false;
     if (c[d] < 0 || c[d] >= nc_[d]) {
+      if (bounded_ && d == kGradient)
+        throw core::SimulationError("edmd: particle " + std::to_string(id_[i]) +
+                                    " left the gap through a wall at t = " + std::to_string(now_));
       // Periodic wrap across the box face.
       c[d] = (c[d] + nc_[d]) % nc_[d];
       h.x[d] -= dir * box_.length[d];
@@ -1010,6 +1301,14 @@ class EdmdEngine final : public core::Engine {
   double time_ = 0.0;
   double now_ = 0.0;
   double offset_now_ = 0.0;  ///< LE offset at now_ (set_now)
+  bool bounded_ = false;     ///< walls (Physics::walls)
+  bool gravity_ = false;     ///< gravity on (bounded only)
+  Vec3 g_ = Vec3::Zero();
+  double t0_ = 0.0;          ///< origin of the falling frame of the stored states (gravity)
+  std::vector<WallGrid> walls_;
+  double wall_off_now_[2] = {0.0, 0.0};  ///< wall x offsets at now_ (set_now)
+  std::int32_t n_sites_ = 0;      ///< wall particles of both walls
+  std::int32_t n_obstacles_ = 0;  ///< wall particles and the two backstops
   double last_event_time_ = -kNever;
   std::int64_t stalled_ = 0;
   Int3 nc_ = Int3::Zero();
@@ -1036,7 +1335,9 @@ class EdmdEngine final : public core::Engine {
 Physics physics_of(const core::Scene& scene) {
   const core::UnitSystem u = core::reduced_units(scene);
   Physics p;
-  p.shear_rate = scene.shear_rate() * u.time;
+  p.shear_rate = scene.bounded() ? 0.0 : scene.shear_rate() * u.time;
+  p.walls = core::make_walls(scene);
+  p.gravity = scene.gravity() * (u.time * u.time / u.length);
   p.kappa = scene.particles.kappa;
   if (const auto* r = std::get_if<core::RoughWalton>(&scene.tangential)) {
     p.mu = r->mu;
@@ -1138,15 +1439,27 @@ core::ParticleState initial_state(const core::Scene& scene) {
   s.v.assign(n, Vec3::Zero());
   s.image.assign(n, Int3::Zero());
   s.le_shift_x.assign(n, 0.0);
+  // Between walls the grains are placed in the slab that keeps every centre clear of the wall
+  // particles (contact distance plus their jitter towards the interior), periodic in x and y.
+  Physics melt_physics;
+  Vec3 fill = L;
+  if (const auto* w = std::get_if<core::Walls>(&scene.boundary)) {
+    s.box.bounded = true;
+    s.box.flow_offset = 0.5 * (w->top_velocity + w->bottom_velocity) * u.time / u.length;
+    melt_physics.walls = core::make_walls(scene);
+    for (auto& wall : melt_physics.walls) wall.velocity_x = 0.0;  // the melt stage is at rest
+    fill[2] = L[2] - 2.0 * (0.5 * (1.0 + w->diameter / u.length) + w->jitter_z / u.length);
+  }
   if (scene.initial.placement == core::Placement::kFccMelt) {
-    s.x = core::fcc_positions(
-        n, core::fcc_layout(scene.particles.count, scene.particles.box_aspect), L, rng);
+    const std::array<double, 3> aspect =
+        s.box.bounded ? std::array<double, 3>{fill[0], fill[1], fill[2]} : scene.particles.box_aspect;
+    s.x = core::fcc_positions(n, core::fcc_layout(scene.particles.count, aspect), fill, rng);
     if (scene.initial.melt_collisions_per_particle > 0.0) {
-      // Melt stage: elastic smooth spheres, no shear, Maxwellian at theta = 1 (reduced).
+      // Melt stage: elastic smooth spheres, no shear (walls at rest), Maxwellian at theta = 1.
       core::ParticleState melt = s;
       melt.box.shear_rate = 0.0;
       maxwell_velocities(melt.v, 1.0, rng);
-      EdmdEngine<ConstantE, false> e(Physics{}, ConstantE{1.0}, melt);
+      EdmdEngine<ConstantE, false> e(melt_physics, ConstantE{1.0}, melt);
       const auto target = static_cast<std::int64_t>(scene.initial.melt_collisions_per_particle *
                                                     static_cast<double>(n) / 2.0);
       double t = 0.0;
@@ -1157,18 +1470,20 @@ core::ParticleState initial_state(const core::Scene& scene) {
       const core::ParticleState& m = e.state();
       for (std::size_t i = 0; i < n; ++i) {
         s.x[i] = m.x[i];
-        for (int d = 0; d < 3; ++d) s.x[i][d] -= L[d] * std::floor(s.x[i][d] / L[d] + 0.5);
+        for (int d = 0; d < (s.box.bounded ? 2 : 3); ++d)
+          s.x[i][d] -= L[d] * std::floor(s.x[i][d] / L[d] + 0.5);
       }
     }
   } else {
-    s.x = random_positions(n, L, rng);
+    s.x = random_positions(n, fill, rng);
   }
   if (scene.initial.velocity == core::VelocityInit::kPaperShear) {
     // Paper Sec. III: v_x = gamma_dot z + small random part, v_y = v_z = 0, no spin.
     std::uniform_real_distribution<double> noise(-1.0, 1.0);
+    // Between walls the profile runs linearly from one wall's speed to the other's.
     const double amp = scene.initial.noise * 0.5 * s.box.shear_rate * L[2];
     for (std::size_t i = 0; i < n; ++i)
-      s.v[i] = Vec3(s.box.shear_rate * s.x[i][2] + amp * noise(rng), 0.0, 0.0);
+      s.v[i] = Vec3(s.box.flow_offset + s.box.shear_rate * s.x[i][2] + amp * noise(rng), 0.0, 0.0);
   } else {
     maxwell_velocities(s.v, scene.initial.temperature * u.time * u.time / (u.length * u.length),
                        rng);

@@ -284,4 +284,31 @@ template <int Order>
   }
 }
 
+/// Earliest t >= 0 at which the gap h(t) = h0 + b t + c t^2 to a plane closes while closing
+/// (h' < 0); kNever if it does not. A particle on the plane (h0 <= 0 by rounding, just after a
+/// bounce) that is leaving comes back at t = -b/c when the field pulls it towards the plane.
+[[nodiscard]] inline double plane_contact_time(double h0, double b, double c) {
+  if (h0 <= 0.0) {
+    if (b < 0.0) return 0.0;
+    return c < 0.0 ? -b / c : core::kNever;
+  }
+  double best = core::kNever;
+  auto consider = [&](double t) {
+    if (t >= 0.0 && b + 2.0 * c * t < 0.0) best = std::min(best, t);
+  };
+  if (c == 0.0) {
+    if (b < 0.0) consider(-h0 / b);
+    return best;
+  }
+  const double disc = b * b - 4.0 * c * h0;
+  if (disc < 0.0) return best;
+  const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));  // cancellation-free roots
+  if (q != 0.0) {
+    consider(q / c);
+    consider(h0 / q);
+  }
+  return best;
+}
+
+
 }  // namespace granular::edmd

@@ -95,6 +95,8 @@ void build_in_memory(const std::string& path, const CheckpointData& data, h5::Me
   state.set_attr("time", s.time);
   state.set_attr("shear_rate", s.box.shear_rate);
   state.set_attr("le_offset", s.box.le_offset);
+  state.set_attr("bounded", static_cast<std::int64_t>(s.box.bounded ? 1 : 0));
+  state.set_attr("flow_offset", s.box.flow_offset);
   state.set_attr("particle_count", static_cast<std::int64_t>(n));
   const std::array<double, 3> box = {s.box.length[0], s.box.length[1], s.box.length[2]};
   state.write_dataset("box_length", std::span<const double>(box), {}, checked());
@@ -309,6 +311,11 @@ CheckpointData read_checkpoint(const std::string& path) {
   s.time = r.attr_double(state, "/state", "time");
   s.box.shear_rate = r.attr_double(state, "/state", "shear_rate");
   s.box.le_offset = r.attr_double(state, "/state", "le_offset");
+  // Written since the bounded scenes; older checkpoints are all unbounded.
+  if (state.has_attr("bounded")) {
+    s.box.bounded = state.attr_int64("bounded") != 0;
+    s.box.flow_offset = r.attr_double(state, "/state", "flow_offset");
+  }
   const auto [box, box_n] = r.array<double>("/state/box_length", h5::DType::kFloat64, {});
   if (box_n != 3) r.fail("/state/box_length", "expected 3 values");
   s.box.length = {box[0], box[1], box[2]};

@@ -166,12 +166,23 @@ void H5mdWriter::create_trajectory(const core::ParticleState& state) {
 
   const h5::Group box = particles_.create_group("box");
   box.set_attr("dimension", std::int64_t{3});
-  const std::array<std::string, 3> boundary = {"periodic", "periodic", "periodic"};
+  // H5MD: "none" for an axis without periodicity (the walls' axis z).
+  const std::array<std::string, 3> boundary = {"periodic", "periodic",
+                                               state.box.bounded ? "none" : "periodic"};
   box.set_attr("boundary", std::span<const std::string>(boundary));
   box.set_attr("shear_rate", state.box.shear_rate);
   box.set_attr("shear_rate_description",
-               "imposed Lees-Edwards shear rate (non-standard): flow along x, gradient along z, "
-               "in units of 1/time");
+               state.box.bounded
+                   ? "apparent shear rate between the walls (non-standard): wall speed "
+                     "difference over the gap, flow along x, gradient along z, in 1/time"
+                   : "imposed Lees-Edwards shear rate (non-standard): flow along x, gradient "
+                     "along z, in units of 1/time");
+  if (state.box.bounded) {
+    box.set_attr("flow_offset", state.box.flow_offset);
+    box.set_attr("flow_offset_description",
+                 "mean of the two wall speeds along x (non-standard), in length/time: the "
+                 "wall-to-wall linear profile is flow_offset + shear_rate z");
+  }
   edges_ = element("box/edges", h5::DType::kFloat64, {3}, scalar_series);
   edges_.set_attr_vlen("unit", length_unit);
   le_offset_ = element("box/lees_edwards_offset", h5::DType::kFloat64, {}, scalar_series);

@@ -160,6 +160,87 @@ class Section {
   std::set<std::string> used_;
 };
 
+/// [boundary] of type "walls" (core::Walls). The particles section must be read already: the
+/// gap (sigma_star) and the wall speeds (from an apparent shear_rate) need sigma and the box.
+core::Walls read_walls(Section& b, const core::Scene& s) {
+  const double sigma = s.particles.diameter;
+  core::Walls w;
+  w.diameter = b.quantity("wall_diameter", "length", sigma);
+  w.spacing = b.quantity("wall_spacing", "length", sigma);
+  // Defaults: an irregular array (the paper's word) with sites displaced by up to a tenth of a
+  // diameter in the plane and towards the interior.
+  w.jitter_xy = b.quantity("wall_jitter_xy", "length", 0.1 * sigma);
+  w.jitter_z = b.quantity("wall_jitter_z", "length", 0.1 * sigma);
+  if (b.has("gap") && b.has("sigma_star"))
+    throw SceneError(b.key("gap"), "(both)", "give either gap or sigma_star (= sigma / gap)");
+  if (b.has("sigma_star")) {
+    const double ss = b.number("sigma_star", 0.0);
+    if (!(ss > 0.0 && ss <= 0.25))
+      throw SceneError(b.key("sigma_star"), core::format_value(ss),
+                       "allowed range (0, 0.25] (sigma / gap; the gap is at least 4 sigma)");
+    w.gap = sigma / ss;
+  } else {
+    w.gap = b.quantity("gap", "length", 0.0);
+  }
+  // Wall speeds: an apparent shear rate (symmetric walls, or a given bottom speed), or the two
+  // speeds, or wall_velocity V_w for walls at -V_w and +V_w.
+  const bool rate = b.has("shear_rate"), vw = b.has("wall_velocity"), top = b.has("top_velocity");
+  if (static_cast<int>(rate) + static_cast<int>(vw) + static_cast<int>(top) != 1)
+    throw SceneError(b.key("shear_rate"), rate || vw || top ? "(several)" : "(missing)",
+                     "walls need exactly one of shear_rate (apparent, wall speed difference over "
+                     "the gap), wall_velocity (walls at -V_w and +V_w) or top_velocity");
+  if (vw) {
+    if (b.has("bottom_velocity"))
+      throw SceneError(b.key("bottom_velocity"), "(with wall_velocity)",
+                       "wall_velocity sets both walls; give top_velocity instead");
+    const double v = b.quantity("wall_velocity", "velocity", 0.0);
+    w.top_velocity = v;
+    w.bottom_velocity = -v;
+  } else if (top) {
+    w.top_velocity = b.quantity("top_velocity", "velocity", 0.0);
+    w.bottom_velocity = b.quantity("bottom_velocity", "velocity", 0.0);
+  } else {
+    const double g = b.quantity("shear_rate", "rate", 0.0);
+    if (!(g >= core::limits::kMinShearRate && g <= core::limits::kMaxShearRate))
+      throw SceneError(b.key("shear_rate"), core::format_value(g) + " 1/s",
+                       "allowed range [" + core::format_value(core::limits::kMinShearRate) +
+                           " 1/s, " + core::format_value(core::limits::kMaxShearRate) + " 1/s]");
+    core::Scene probe = s;
+    probe.boundary = w;
+    const double lz = probe.box_lengths()[2];
+    if (b.has("bottom_velocity")) {
+      w.bottom_velocity = b.quantity("bottom_velocity", "velocity", 0.0);
+      w.top_velocity = w.bottom_velocity + g * lz;
+    } else {
+      w.top_velocity = 0.5 * g * lz;
+      w.bottom_velocity = -w.top_velocity;
+    }
+  }
+  return w;
+}
+
+/// Top-level gravity: "9.81 m/s^2" (along -z) or a vector ["0 m/s^2", "0 m/s^2", "-9.81 m/s^2"].
+core::Vec3 read_gravity(Section& top) {
+  const toml::node* n = top.get("gravity");
+  if (const toml::array* a = n->as_array()) {
+    if (a->size() != 3)
+      throw SceneError("gravity", describe(*n), "must be one magnitude or three components");
+    core::Vec3 g;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const auto text = (*a)[i].value_exact<std::string>();
+      if (!text)
+        throw SceneError("gravity", describe(*n), "components need units, e.g. \"-9.81 m/s^2\"");
+      g[static_cast<int>(i)] = parse_quantity("gravity", *text, "acceleration");
+    }
+    return g;
+  }
+  const double g = top.quantity("gravity", "acceleration", 0.0);
+  if (g < 0.0)
+    throw SceneError("gravity", describe(*n),
+                     "a single value is the magnitude along -z (>= 0); give a vector otherwise");
+  return {0.0, 0.0, -g};
+}
+
 void apply_override(toml::table& root, const Override& ov) {
   const auto& [path, text] = ov;
   std::vector<std::string> parts;
@@ -248,8 +329,11 @@ core::Scene convert(const toml::table& root) {
 
   // [boundary]
   Section b = top.sub("boundary");
-  const std::string btype = b.string("type", "lees_edwards", {"lees_edwards", "periodic"});
-  if (btype == "lees_edwards") {
+  const std::string btype =
+      b.string("type", "lees_edwards", {"lees_edwards", "periodic", "walls"});
+  if (btype == "walls") {
+    s.boundary = read_walls(b, s);
+  } else if (btype == "lees_edwards") {
     // Checked here, not only in core::validate: every *_strain key below is converted with it,
     // and a missing or bad shear rate must be reported as such, not as a bad duration.
     if (!b.has("shear_rate"))
@@ -266,6 +350,7 @@ core::Scene convert(const toml::table& root) {
     s.boundary = core::Periodic{};
   }
   b.finish();
+  if (top.has("gravity")) s.body_force = core::UniformGravity{read_gravity(top)};
   const double gamma_dot = s.shear_rate();
   // Dimensionless strain t* = gamma_dot t is accepted wherever a duration is. A strain value is
   // range-checked here, under the key as written; core::validate checks the seconds.
@@ -278,7 +363,7 @@ core::Scene convert(const toml::table& root) {
       const double strain = sec.number(ks, 0.0);
       if (gamma_dot <= 0.0 && strain != 0.0)
         throw SceneError(sec.key(ks), core::format_value(strain),
-                         "needs a Lees-Edwards shear rate");
+                         "needs a shear rate (Lees-Edwards, or walls moving at different speeds)");
       if (!(strain >= 0.0 && strain <= core::limits::kMaxRunLength))
         throw SceneError(sec.key(ks), core::format_value(strain),
                          "allowed range [0, " + core::format_value(core::limits::kMaxRunLength) +

@@ -10,3 +10,5 @@ granular_add_test(edmd_engine_test SOURCES engine_test.cpp LIBS granular_edmd LA
 granular_add_test(scan_kernel_test SOURCES scan_kernel_test.cpp LIBS granular_edmd LABELS unit)
 granular_add_test(reference_walls_test SOURCES reference_walls_test.cpp LIBS granular_edmd
   LABELS unit)
+granular_add_test(bounded_engine_test SOURCES bounded_engine_test.cpp LIBS granular_edmd
+  LABELS unit)

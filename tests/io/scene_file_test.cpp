@@ -69,7 +69,7 @@ TEST(SceneFile, BadInputNamesKeyValueAndRange) {
                      "reaches at most");
   expect_scene_error({{"initial.placement", "\"random\""}}, "particles.solid_fraction",
                      "random sequential addition");
-  expect_scene_error({{"boundary.type", "\"walls\""}}, "boundary.type", "allowed values");
+  expect_scene_error({{"boundary.type", "\"wall\""}}, "boundary.type", "allowed values");
   expect_scene_error({{"version", "2"}}, "version", "version = 1");
 }
 

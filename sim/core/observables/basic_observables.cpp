@@ -8,6 +8,7 @@
 namespace granular::core::observables {
 
 void BasicObservables::on_collision(const CollisionRecord& c) {
+  if (c.wall >= 0) return;  // grain pairs only: the bulk stress and the pair collision rate
   coll_virial_.noalias() += c.r_ij * c.impulse.transpose();
   ++collisions_;
 }
