@@ -19,6 +19,8 @@
 #include "sim/core/interrupt.hpp"
 #include "sim/core/observables/basic_observables.hpp"
 #include "sim/core/observables/block_averager.hpp"
+#include "sim/core/observables/wall_stress.hpp"
+#include "sim/core/walls.hpp"
 #include "sim/core/state_check.hpp"
 #include "sim/dem/make_engine.hpp"
 #include "sim/edmd/engine.hpp"
@@ -113,6 +115,59 @@ void prepare_output_dir(const RunOptions& opt, const std::string& trajectory_nam
   if (present.size() > 4) list += ", ...";
   throw std::runtime_error("output directory '" + opt.out_dir + "' already holds " + list +
                            "; choose another --out, or give --force to replace its files");
+}
+
+/// The bounded-shear block of summary.json: the geometry, each wall's mean stress with
+/// block-averaged standard errors and its effective friction, and the energy budget.
+nlohmann::json walls_summary(const core::Scene& scene, const core::ParticleState& st,
+                             const core::observables::WallStress& ws, int blocks) {
+  const std::vector<core::Wall> walls = core::make_walls(scene);
+  nlohmann::json j;
+  j["gap_sigma"] = st.box.length[2];
+  j["area_sigma2"] = st.box.length[0] * st.box.length[1];
+  j["solid_fraction_with_walls"] = core::bounded_solid_fraction(st.size(), walls, st.box.length);
+  j["bin_star"] = ws.bin();
+  j["bins"] = ws.closed_bins();
+  auto est = [&](const std::string& k) -> std::pair<nlohmann::json, nlohmann::json> {
+    const auto& x = ws.series().at(k);
+    if (x.empty()) return {nullptr, nullptr};
+    const auto m = steady_average(x, blocks);
+    return {m.mean, x.size() < 2 ? nlohmann::json(nullptr) : nlohmann::json(m.error)};
+  };
+  for (std::size_t w = 0; w < 2; ++w) {
+    const std::string name = w == 0 ? "bottom" : "top";
+    nlohmann::json b;
+    b["sites"] = walls[w].sites.size();
+    b["velocity_star"] = walls[w].velocity_x;
+    for (const char* a : {"x", "y", "z"}) {
+      const std::string k = std::string("P_") + a + "z";
+      auto [m, e] = est(k + "_" + name);
+      b[k + "_star"] = m;
+      b[k + "_star_err"] = e;
+    }
+    double sum = 0.0;
+    for (double c : ws.series().at("collisions_" + name)) sum += c;
+    b["collisions"] = sum;
+    // mu_eff = -P_xz/P_zz; its error by propagation from the two block errors (the two
+    // series are positively correlated, so this over- rather than underestimates it).
+    if (b["P_zz_star"].is_number() && b["P_xz_star"].is_number() &&
+        b["P_zz_star"].get<double>() != 0.0) {
+      const double pz = b["P_zz_star"], px = b["P_xz_star"];
+      const double mu = -px / pz;
+      b["friction"] = mu;
+      if (b["P_zz_star_err"].is_number() && b["P_xz_star_err"].is_number()) {
+        const double ez = b["P_zz_star_err"], ex = b["P_xz_star_err"];
+        b["friction_err"] = std::abs(mu) * std::hypot(px != 0.0 ? ex / px : 0.0, ez / pz);
+      }
+    }
+    j[name] = b;
+  }
+  for (const char* k : {"power_in", "dissipation"}) {
+    auto [m, e] = est(k);
+    j[std::string(k) + "_star"] = m;
+    j[std::string(k) + "_star_err"] = e;
+  }
+  return j;
 }
 
 }  // namespace
@@ -298,6 +353,15 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   const auto t_init = Clock::now();
   std::unique_ptr<core::Engine> engine;
   core::observables::BasicObservables basic(scene.particles.kappa);
+  // Between walls: the wall-stress signal in bins from the start of production.
+  std::unique_ptr<core::observables::WallStress> wall_stress;
+  if (scene.bounded()) {
+    const core::Vec3 L = scene.box_lengths() / units.length;
+    const double bin = scene.output.wall_stress_interval > 0.0
+                           ? scene.output.wall_stress_interval / units.time
+                           : dt_sample;
+    wall_stress = std::make_unique<core::observables::WallStress>(bin, L[0] * L[1], t_eq);
+  }
   std::int64_t sample_index = 0;
   std::int64_t production_collisions_start = -1;
   if (!opt.resume_from.empty()) {
@@ -309,6 +373,16 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     basic.restore(std::move(series), ck.state.time);
     if (const auto it = ck.accumulators.find("basic_interval"); it != ck.accumulators.end())
       basic.restore_interval(it->second);
+    if (wall_stress) {
+      std::map<std::string, std::vector<double>> ws;
+      for (auto& [k, v] : ck.accumulators)
+        if (k.rfind("wall_stress.", 0) == 0) ws[k.substr(12)] = v;
+      const auto it = ck.accumulators.find("wall_stress_open");
+      if (it == ck.accumulators.end())
+        throw std::runtime_error("checkpoint '" + opt.resume_from +
+                                 "' lacks the wall-stress accumulators of a bounded run");
+      wall_stress->restore(std::move(ws), it->second);
+    }
     // The sample being advanced to when the checkpoint was written (an interrupt can stop a
     // run between two samples); checkpoints without it were written at a sample.
     // With another sample interval (output.* may change on a resume) the schedule restarts at
@@ -327,7 +401,10 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   }
   const double init_wall = seconds_since(t_init);
   engine->add_observer(&basic);
+  if (wall_stress) engine->add_observer(wall_stress.get());
   for (core::Observer* o : opt.observers) engine->add_observer(o);
+  // Bins already in an earlier segment's trajectory file.
+  std::size_t bins_written = wall_stress ? wall_stress->closed_bins() : 0;
 
   std::unique_ptr<io::H5mdWriter> writer;
   if (!opt.out_dir.empty()) {
@@ -355,6 +432,10 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     out.code_version = opt.code_version;
     for (const auto& [k, v] : basic.series()) out.accumulators["basic." + k] = v;
     out.accumulators["basic_interval"] = basic.interval_state();
+    if (wall_stress) {
+      for (const auto& [k, v] : wall_stress->series()) out.accumulators["wall_stress." + k] = v;
+      out.accumulators["wall_stress_open"] = wall_stress->open_bin_state();
+    }
     out.accumulators[kDriverKeys[0]] = {static_cast<double>(next_sample)};
     out.accumulators[kDriverKeys[1]] = {static_cast<double>(production_collisions_start)};
     out.accumulators[kDriverKeys[2]] = {prev.wall_time_s + seconds_since(t_loop)};
@@ -400,6 +481,25 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     if (engine->name() == "dem") basic.set_contact_virial(engine->contact_virial());
     basic.on_sample(sample);
     for (core::Observer* o : opt.observers) o->on_sample(sample);
+    if (wall_stress) {
+      wall_stress->close_bins_until(time_now);
+      if (writer) {
+        const auto& ws = wall_stress->series();
+        for (; bins_written < wall_stress->closed_bins(); ++bins_written) {
+          const std::size_t k = bins_written;
+          for (const char* w : {"bottom", "top"}) {
+            const std::string sw(w);
+            const core::Vec3 p(ws.at("P_xz_" + sw)[k], ws.at("P_yz_" + sw)[k],
+                               ws.at("P_zz_" + sw)[k]);
+            writer->write_observable("wall_" + sw + "/P_star_az", cs.events, ws.at("t")[k], p);
+          }
+          writer->write_observable("walls/power_in_star", cs.events, ws.at("t")[k],
+                                   ws.at("power_in")[k]);
+          writer->write_observable("walls/dissipation_star", cs.events, ws.at("t")[k],
+                                   ws.at("dissipation")[k]);
+        }
+      }
+    }
     if (writer && production) {
       if (snapshot_every > 0 && sample_index % snapshot_every == 0) writer->write_frame(sample);
       if (!basic.series().empty() && basic.series().count("T")) {
@@ -476,6 +576,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   j["events"] = cf.events;
   j["collisions"] = cf.collisions;
   j["cell_crossings"] = cf.cell_crossings;
+  j["wall_collisions"] = cf.wall_collisions;
   j["invalid_events"] = cf.invalid_events;
   j["regularised_collisions"] = cf.regularised;
   j["rapid_collisions"] = cf.rapid;
@@ -527,6 +628,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
                 {"note",
                  "T* = theta/(sigma gamma_dot)^2, t* = t gamma_dot, "
                  "P* = P/(rho_p sigma^2 gamma_dot^2); axes x flow, y vorticity, z gradient"}};
+  if (wall_stress) j["walls"] = walls_summary(scene, final_state, *wall_stress, blocks);
   j["scene"] = scene.source_text;
   RunResult result;
   result.summary_json = j.dump(2);

@@ -13,6 +13,7 @@ add_library(granular_core STATIC
   observables/mixing.cpp
   observables/free_times.cpp
   observables/structure_factor.cpp
+  observables/wall_stress.cpp
 )
 add_library(granular::core ALIAS granular_core)
 target_include_directories(granular_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -229,6 +229,22 @@ void validate(const Scene& s) {
   }
 
   if (const auto* w = std::get_if<Walls>(&s.boundary)) validate_walls(s, *w);
+  // Grains coming to rest on a wall under gravity bounce ever faster with any e < 1 (inelastic
+  // collapse; the e(Vn) law tends to 1 too slowly to stop it): the TC model is required there.
+  const bool dissipative = std::visit(
+      [](const auto& r) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(r)>, ConstantRestitution>) {
+          return r.e < 1.0;
+        } else {
+          return r.e0 < 1.0;
+        }
+      },
+      s.restitution);
+  if (s.gravity().norm() > 0.0 && dissipative && s.engine == EngineKind::kEdmd)
+    require(s.collapse.tc > 0.0, "collision.tc", s.collapse.tc,
+            "must be > 0 with gravity and e < 1 (TC model: grains at rest on a wall collapse "
+            "inelastically otherwise); e.g. tc = " + format_value(0.01 * tu) +
+                " s, 0.01 time units");
 
   if (init.placement == Placement::kFccMelt && !s.bounded()) {
     const double phi_max = fcc_layout(p.count, p.box_aspect).max_solid_fraction;
@@ -271,6 +287,16 @@ void validate(const Scene& s) {
               "output.sample_interval", o.sample_interval,
               "gives more than " + format_value(L::kMaxSamples) + " samples for this run");
     }
+  }
+  if (o.wall_stress_interval != 0.0) {
+    require(s.bounded(), "output.wall_stress_interval", o.wall_stress_interval,
+            "needs boundary.type = \"walls\"");
+    require_time(o.wall_stress_interval, L::kMinSampleInterval, "output.wall_stress_interval",
+                 "; 0 = the sample interval");
+    if (r.duration > 0.0)
+      require((r.duration + r.equilibration) / o.wall_stress_interval <= L::kMaxSamples,
+              "output.wall_stress_interval", o.wall_stress_interval,
+              "gives more than " + format_value(L::kMaxSamples) + " bins for this run");
   }
   require_time(o.snapshot_interval, 0.0, "output.snapshot_interval", "; 0 = final frame only");
   require_time(o.checkpoint_interval, 0.0, "output.checkpoint_interval", "; 0 = final only");

@@ -136,6 +136,7 @@ struct OutputSpec {
   double sample_interval = 0.0;      ///< observable sampling period [s] (0: engine default)
   double snapshot_interval = 0.0;    ///< H5MD trajectory frames [s] (0 = only the final frame)
   double checkpoint_interval = 0.0;  ///< checkpoint period [s] (0 = only at the end / SIGINT)
+  double wall_stress_interval = 0.0; ///< bin of the wall-stress signal [s] (0: sample interval)
   double progress_interval_s = 2.0;  ///< wall-clock seconds between progress lines on stderr
   int block_count = 20;              ///< blocks for block-averaged standard errors
 };

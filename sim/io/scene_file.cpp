@@ -175,9 +175,9 @@ core::Walls read_walls(Section& b, const core::Scene& s) {
     throw SceneError(b.key("gap"), "(both)", "give either gap or sigma_star (= sigma / gap)");
   if (b.has("sigma_star")) {
     const double ss = b.number("sigma_star", 0.0);
-    if (!(ss > 0.0 && ss <= 0.25))
+    if (!(ss >= 1e-5 && ss <= 0.25))
       throw SceneError(b.key("sigma_star"), core::format_value(ss),
-                       "allowed range (0, 0.25] (sigma / gap; the gap is at least 4 sigma)");
+                       "allowed range [1e-5, 0.25] (sigma / gap; the gap is 4 to 1e5 sigma)");
     w.gap = sigma / ss;
   } else {
     w.gap = b.quantity("gap", "length", 0.0);
@@ -294,6 +294,11 @@ core::Scene convert(const toml::table& root) {
   if (p.has("density") == p.has("mass"))
     throw SceneError("particles.density", "(missing)", "give exactly one of density or mass");
   const double sig = s.particles.diameter;
+  // Checked here, not only in core::validate: the walls' gap and speeds are built from it.
+  if (!(sig >= core::limits::kMinDiameter && sig <= core::limits::kMaxDiameter))
+    throw SceneError("particles.diameter", core::format_value(sig) + " m",
+                     "allowed range [" + core::format_value(core::limits::kMinDiameter) + " m, " +
+                         core::format_value(core::limits::kMaxDiameter) + " m]");
   if (p.has("density")) {
     s.particles.density = p.quantity("density", "density", 0.0);
     s.particles.mass = s.particles.density * core::kPi * sig * sig * sig / 6.0;
@@ -402,9 +407,17 @@ core::Scene convert(const toml::table& root) {
   s.output.sample_interval = duration(o, "sample_interval");
   s.output.snapshot_interval = duration(o, "snapshot_interval");
   s.output.checkpoint_interval = duration(o, "checkpoint_interval");
+  s.output.wall_stress_interval = duration(o, "wall_stress_interval");
   s.output.progress_interval_s = o.quantity("progress_interval", "time", 2.0);
   s.output.block_count = static_cast<int>(o.integer("blocks", 20, 2, 10000));
   o.finish();
+  if (const auto it = strain_given.find("output.wall_stress_interval");
+      it != strain_given.end() && it->second != 0.0 &&
+      it->second < core::limits::kMinSampleInterval)
+    throw SceneError("output.wall_stress_interval_strain", core::format_value(it->second),
+                     "allowed range [" + core::format_value(core::limits::kMinSampleInterval) +
+                         ", " + core::format_value(core::limits::kMaxRunLength) +
+                         "] strain units (0 = the sample interval)");
   // The sample interval against the run, under the strain key when it was written so
   // (core::validate repeats these checks in seconds).
   if (const auto it = strain_given.find("output.sample_interval");

@@ -12,3 +12,4 @@ granular_add_test(reference_walls_test SOURCES reference_walls_test.cpp LIBS gra
   LABELS unit)
 granular_add_test(bounded_engine_test SOURCES bounded_engine_test.cpp LIBS granular_edmd
   LABELS unit)
+granular_add_test(settling_test SOURCES settling_test.cpp LIBS granular_edmd LABELS hard)

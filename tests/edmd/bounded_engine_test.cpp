@@ -12,6 +12,9 @@
 
 #include <cmath>
 
+#include "sim/core/constants.hpp"
+#include "sim/core/observables/block_averager.hpp"
+#include "sim/core/observables/wall_stress.hpp"
 #include "sim/core/walls.hpp"
 #include "sim/edmd/engine.hpp"
 #include "sim/edmd/reference_engine.hpp"
@@ -40,7 +43,12 @@ core::Scene bounded_gas(std::int64_t n, double phi, std::uint64_t seed, double v
   w.top_velocity = vw;
   w.bottom_velocity = -vw;
   s.boundary = w;
-  if (g.norm() > 0.0) s.body_force = core::UniformGravity{g};
+  if (g.norm() > 0.0) {
+    s.body_force = core::UniformGravity{g};
+    // Gravity with e < 1 needs the TC model; a window of 1e-9 time units never acts in these
+    // gases (the brute-force twin has no TC model), tests that need it set their own.
+    s.collapse.tc = 1e-9 * core::reduced_units(s).time;
+  }
   core::validate(s);
   return s;
 }
@@ -196,6 +204,125 @@ TEST(BoundedEngine, RestartContinuesBitForBitUnderGravity) {
   }
   EXPECT_EQ(a->counters().wall_collisions, b->counters().wall_collisions);
   EXPECT_GT(a->counters().wall_collisions, 100);
+}
+
+}  // namespace
+}  // namespace granular
+
+namespace granular {
+namespace {
+
+Vec3 total_momentum(const core::ParticleState& st) {
+  Vec3 p = Vec3::Zero();
+  for (const auto& v : st.v) p += v;
+  return p;
+}
+
+double kinetic_energy(const core::ParticleState& st, double kappa) {
+  double e = 0.0;
+  for (const auto& v : st.v) e += 0.5 * v.squaredNorm();
+  for (const auto& w : st.omega) e += 0.125 * kappa * w.squaredNorm();
+  return e;
+}
+
+/// Sum of a series times the bin (an integral over the window).
+double integral(const core::observables::WallStress& ws, const std::string& k) {
+  double s = 0.0;
+  for (double x : ws.series().at(k)) s += x * ws.bin();
+  return s;
+}
+
+// Exact bookkeeping, any state (no statistics): over a window of whole bins the grains'
+// momentum changes by the impulses of the walls plus the weight, and their energy by the work
+// of the walls and gravity minus the dissipation. Rounding only: 1e-9 relative.
+TEST(WallStress, ImpulsesAndWorkBalanceTheGrainsMomentumAndEnergyExactly) {
+  core::Scene s = bounded_gas(400, 0.3, 17, 0.03, Vec3(0.01, 0.0, -0.05));
+  s.restitution = core::ImpactVelocityRestitution{0.84, 0.5};
+  s.tangential = core::RoughWalton{0.2, 0.3};
+  auto engine = edmd::make_engine(s);
+  const Vec3 g = reduced_gravity(s);
+  engine->advance_to(2.0);
+  const core::ParticleState a = engine->state();
+  const core::Vec3 L = a.box.length;
+  core::observables::WallStress ws(0.25, L[0] * L[1], 2.0);
+  engine->add_observer(&ws);
+  const double t1 = 2.0 + 40 * 0.25;
+  engine->advance_to(t1);
+  ws.close_bins_until(t1);
+  const core::ParticleState& b = engine->state();
+  ASSERT_EQ(ws.closed_bins(), 40u);
+  const double n = static_cast<double>(a.size());
+  // Momentum delivered to wall w over the window: side * P * (bin A) * 6/pi per bin.
+  const double to_impulse = L[0] * L[1] * 6.0 / core::kPi;
+  Vec3 to_walls = Vec3::Zero();
+  for (const char* w : {"bottom", "top"}) {
+    const double side = std::string(w) == "bottom" ? -1.0 : 1.0;
+    to_walls += side * to_impulse *
+                Vec3(integral(ws, std::string("P_xz_") + w), integral(ws, std::string("P_yz_") + w),
+                     integral(ws, std::string("P_zz_") + w));
+  }
+  const Vec3 dp = total_momentum(b) - total_momentum(a);
+  const Vec3 expected_dp = -to_walls + n * g * (t1 - 2.0);
+  EXPECT_LT((dp - expected_dp).norm(), 1e-9 * (to_walls.norm() + n * g.norm() * (t1 - 2.0)));
+  double potential = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) potential -= g.dot(b.unwrapped(i) - a.unwrapped(i));
+  const double de = kinetic_energy(b, s.particles.kappa) - kinetic_energy(a, s.particles.kappa);
+  const double budget = integral(ws, "power_in") - integral(ws, "dissipation");
+  EXPECT_NEAR(de + potential, budget, 1e-9 * integral(ws, "dissipation"));
+  EXPECT_GT(integral(ws, "dissipation"), 0.0);
+  EXPECT_GT(engine->counters().wall_collisions, 1000);
+}
+
+/// Block mean and standard error of the difference of two wall-stress series, a - b. The
+/// difference is tested as one series: its running sum is a change of the grains' momentum (or
+/// energy), which stays bounded, so its blocks carry the right, anticorrelated error; the two
+/// series' separate errors would not.
+core::observables::Estimate difference(const core::observables::WallStress& ws,
+                                       const std::string& a, const std::string& b) {
+  std::vector<double> d(ws.series().at(a).size());
+  for (std::size_t k = 0; k < d.size(); ++k) d[k] = ws.series().at(a)[k] - ws.series().at(b)[k];
+  return core::observables::block_estimate(d, 10);
+}
+
+// Statistical balances of a steady state: without gravity both walls carry the same normal and
+// the same shear stress (equal and opposite forces), and the walls' power is dissipated; with
+// gravity the bottom wall carries the top's load plus the grains' weight. Tolerance: 4 block
+// standard errors of the difference (10 blocks of a correlated series: the error estimate is
+// itself uncertain by ~25 %, and 4 of them still fail a real imbalance).
+TEST(WallStress, SteadyShearBalancesTheTwoWallsAndTheEnergy) {
+  for (double grav : {0.0, -0.02}) {
+    SCOPED_TRACE(grav == 0.0 ? "no gravity" : "gravity");
+    core::Scene s = bounded_gas(600, 0.3, 19, 0.05, Vec3(0.0, 0.0, grav));
+    s.restitution = core::ConstantRestitution{0.9};
+    // Under gravity the grains at the bottom wall could collapse inelastically: TC model with a
+    // window of 0.01 time units (the documented regularisation).
+    if (grav != 0.0) s.collapse.tc = 0.01 * core::reduced_units(s).time;
+    auto engine = edmd::make_engine(s);
+    const Vec3 g = reduced_gravity(s);
+    // The steady state: about 20 strain units without gravity; under gravity the denser
+    // bottom layers slow the mean flow down over a longer transient (the grains' momentum
+    // relaxes by diffusion across the gap), about 60.
+    const double t_eq = grav == 0.0 ? 20.0 : 60.0;
+    engine->advance_to(t_eq);
+    const core::Vec3 L = engine->state().box.length;
+    core::observables::WallStress ws(0.5, L[0] * L[1], t_eq);
+    engine->add_observer(&ws);
+    engine->advance_to(t_eq + 100.0);
+    ws.close_bins_until(t_eq + 100.0);
+    const double n = static_cast<double>(engine->state().size());
+    // The weight in stress units: N |g_z| / A * pi/6.
+    const double weight = n * std::abs(g[2]) / (L[0] * L[1]) * core::kPi / 6.0;
+    const auto dz = difference(ws, "P_zz_bottom", "P_zz_top");
+    EXPECT_NEAR(dz.mean, weight, 4.0 * dz.error);
+    const auto dx = difference(ws, "P_xz_bottom", "P_xz_top");
+    EXPECT_NEAR(dx.mean, 0.0, 4.0 * dx.error);
+    const auto de = difference(ws, "power_in", "dissipation");
+    EXPECT_NEAR(de.mean, 0.0, 4.0 * de.error);
+    const auto top = core::observables::block_estimate(ws.series().at("P_zz_top"), 10);
+    const auto shear = core::observables::block_estimate(ws.series().at("P_xz_top"), 10);
+    EXPECT_GT(top.mean, 4.0 * top.error);        // the grains push on the top wall too
+    EXPECT_LT(shear.mean, -4.0 * shear.error);  // sheared with u_x growing with z
+  }
 }
 
 }  // namespace

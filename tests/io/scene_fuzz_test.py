@@ -31,6 +31,11 @@ SHRINK = {
     "edmd": {"particles.count": "108", "run.duration_strain": "0.2",
              "run.equilibration_strain": "0", "output.sample_interval_strain": "0",
              "initial.melt_collisions_per_particle": "2"},
+    # Bounded scenes: a gap of 5 sigma keeps 400 grains in a box wider than 4 sigma.
+    "walls": {"particles.count": "400", "boundary.sigma_star": "0.2",
+              "run.duration_strain": "0.2", "run.equilibration_strain": "0",
+              "output.sample_interval_strain": "0", "output.wall_stress_interval_strain": "0",
+              "initial.melt_collisions_per_particle": "2"},
     "dem": {"particles.count": "108", "run.duration_strain": "0.002",
             "run.equilibration_strain": "0", "output.sample_interval_strain": "0",
             "dem.threads": "1"},
@@ -76,6 +81,8 @@ def main():
         path = os.path.join(scene_dir, name)
         lines, entries = scene_entries(path)
         engine = "dem" if any(k == "engine" and v == '"dem"' for _, k, v in entries) else "edmd"
+        if any(k == "boundary.type" and v == '"walls"' for _, k, v in entries):
+            engine = "walls"
         for index, key, value in entries:
             for new in mutations_for(value):
                 candidates.append((name, engine, lines, index, key, value, new))
