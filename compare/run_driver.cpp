@@ -451,6 +451,11 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   bool interrupted = false;
   double time_now = engine->time();
   std::int64_t next_sample = sample_index + 1;
+  // The steady-state speed: counters and wall time at this segment's first production sample
+  // (the segment's start when it resumed in production).
+  bool in_production = time_now >= t_eq - 1e-12 * std::max(1.0, t_eq);
+  core::EngineCounters c_prod = c0;
+  double wall_prod = 0.0;
   while (true) {
     if (time_now >= t_end - 1e-12 * std::max(1.0, t_end)) break;
     const core::EngineCounters c = engine->counters();
@@ -476,6 +481,11 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     const bool production = time_now >= t_eq - 1e-12 * std::max(1.0, t_eq);
     const core::EngineCounters cs = engine->counters();
     if (production && production_collisions_start < 0) production_collisions_start = cs.collisions;
+    if (production && !in_production) {
+      in_production = true;
+      c_prod = cs;
+      wall_prod = seconds_since(t_loop);
+    }
     const core::ParticleState& st = engine->state();
     const core::Sample sample{st, cs.events, cs.collisions, production};
     if (engine->name() == "dem") basic.set_contact_virial(engine->contact_virial());
@@ -589,6 +599,16 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   j["segment_wall_time_s"] = loop_wall;
   j["events_per_second"] = static_cast<double>(cf.events - c0.events) / loop_wall;
   j["collisions_per_second"] = static_cast<double>(cf.collisions - c0.collisions) / loop_wall;
+  // The same for this segment's production window alone (the steady state, for benchmarks);
+  // wall collisions count as collisions here.
+  if (in_production && loop_wall > wall_prod) {
+    const double w = loop_wall - wall_prod;
+    j["production_wall_time_s"] = w;
+    j["production_events_per_second"] = static_cast<double>(cf.events - c_prod.events) / w;
+    j["production_collisions_per_second"] =
+        static_cast<double>(cf.collisions + cf.wall_collisions - c_prod.collisions -
+                            c_prod.wall_collisions) / w;
+  }
   if (cf.rapid - c0.rapid > 0)  // a warning, shown also with --quiet
     std::fprintf(stderr,
                  "[granular] warning: %lld collisions followed the particle's previous one within "

@@ -22,6 +22,7 @@ namespace val = compare::validation;
 struct ValidateArgs {
   bool quick = false;
   bool full = false;
+  bool bounded = false;
   bool all = false;
   std::vector<std::string> only;
   std::string out;
@@ -35,9 +36,11 @@ struct ValidateArgs {
 };
 
 void validate(const ValidateArgs& a) {
-  if (static_cast<int>(a.quick) + static_cast<int>(a.full) + static_cast<int>(a.all) > 1)
-    throw std::runtime_error("give at most one of --quick, --full, --all");
-  const std::string suite = a.full ? "full" : a.all ? "all" : "quick";
+  if (static_cast<int>(a.quick) + static_cast<int>(a.full) + static_cast<int>(a.all) +
+          static_cast<int>(a.bounded) >
+      1)
+    throw std::runtime_error("give at most one of --quick, --full, --bounded, --all");
+  const std::string suite = a.full ? "full" : a.all ? "all" : a.bounded ? "bounded" : "quick";
   if (a.list) {
     const auto all = val::load_cases(a.cases);
     for (const auto* c : val::select_cases(all, suite, a.only))
@@ -91,7 +94,9 @@ void add_validate_command(CLI::App& app) {
       "validate", "Run the validation cases (data/validation) against kinetic theory and the paper");
   cmd->add_flag("--quick", args->quick, "Quick suite: small N, short runs (default)");
   cmd->add_flag("--full", args->full, "Full suite: the paper's N ~ 10,000 (hours; resumable)");
-  cmd->add_flag("--all", args->all, "Both suites");
+  cmd->add_flag("--bounded", args->bounded,
+                "Bounded suite: shear between rough walls (paper Sec. IV; minutes per case)");
+  cmd->add_flag("--all", args->all, "Every suite");
   cmd->add_option("--only", args->only, "Run only these cases (and the cases they reference)")
       ->take_all();
   cmd->add_option("--out", args->out, "Output directory (default validate-<suite>)");
@@ -104,7 +109,7 @@ void add_validate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->callback([args] {
     std::string c = "granular validate";
-    c += args->full ? " --full" : args->all ? " --all" : " --quick";
+    c += args->full ? " --full" : args->all ? " --all" : args->bounded ? " --bounded" : " --quick";
     for (const auto& n : args->only) c += " --only " + n;
     if (!args->out.empty()) c += " --out " + args->out;
     if (args->jobs != 1) c += " --jobs " + std::to_string(args->jobs);

@@ -201,6 +201,11 @@ const std::vector<std::string>& observable_names() {
       "free_time_alpha", // power-law exponent of the free-time PDF tail
       "mean_free_time_star",
       "pdf_slope_cz",    // ln(-ln p) slope of the gradient peculiar-velocity PDF
+      // Between walls (summary.json "walls"): the mean stress on each wall, its effective
+      // friction -P_xz/P_zz, and the walls' power against the dissipation rate.
+      "wall_P_star_zz_bottom", "wall_P_star_zz_top", "wall_P_star_xz_bottom",
+      "wall_P_star_xz_top", "wall_friction_bottom", "wall_friction_top", "wall_power_in_star",
+      "wall_dissipation_star",
   };
   return kNames;
 }
@@ -227,7 +232,7 @@ ValidationCase parse_case(const std::string& toml_text, const std::string& path)
     top.fail("name", "must be non-empty without spaces or slashes");
   c.description = top.string("description", std::nullopt);
   c.figure = top.string("figure", std::string{});
-  c.suite = top.string("suite", std::nullopt, {"quick", "full"});
+  c.suite = top.string("suite", std::nullopt, {"quick", "full", "bounded"});
   c.known_disagreement = top.string("known_disagreement", std::string{});
 
   // ---- scene ----

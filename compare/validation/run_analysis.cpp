@@ -171,6 +171,25 @@ json RunAnalysis::record(const std::string& summary_json) const {
     meas["T_star_rot"] = measurement(kNaN, kNaN, "smooth spheres carry no spin");
     meas["omega_y_star"] = measurement(kNaN, kNaN, "smooth spheres carry no spin");
   }
+  {
+    // Between walls: the wall-stress block of the summary (compare/run_driver.cpp).
+    const json walls = s.value("walls", json());
+    auto wall = [&](const std::string& name, const char* side, const std::string& key) {
+      if (walls.is_null()) {
+        meas[name] = measurement(kNaN, kNaN, "no walls in this scene");
+        return;
+      }
+      const json& w = side ? walls.at(side) : walls;
+      meas[name] = measurement(get_num(w.value(key, json())), get_num(w.value(key + "_err", json())));
+    };
+    for (const char* side : {"bottom", "top"}) {
+      wall(std::string("wall_P_star_zz_") + side, side, "P_zz_star");
+      wall(std::string("wall_P_star_xz_") + side, side, "P_xz_star");
+      wall(std::string("wall_friction_") + side, side, "friction");
+    }
+    wall("wall_power_in_star", nullptr, "power_in_star");
+    wall("wall_dissipation_star", nullptr, "dissipation_star");
+  }
   const json& p = s.at("P_star");
   const json& pe = s.at("P_star_err");
   meas["P_star_xz"] = measurement(get_num(p[0][2]), get_num(pe[0][2]));

@@ -919,6 +919,14 @@ class EdmdEngine final : public core::Engine {
     const Vec3 dv(v[0] - g.vx, v[1], v[2]);
     const double off = wall_off_now_[w];
     const Vec3& L = box_.length;
+    // Every event of a grain in a wall layer rescans its wall cells, so only contacts before
+    // its next event matter: a site farther than the grain can travel relative to it by then,
+    // |dv| tau + |g| tau^2 / 2 beyond contact, is skipped (exactly, before the costly quartic).
+    PendingEvent transit;
+    next_transit_bounded(i, transit);
+    const double tau = std::min(best.t, transit.t_transit) - now_;
+    const double reach = g.sigma_c + dv.norm() * tau + 0.5 * g_.norm() * tau * tau;
+    const double reach2 = std::isfinite(reach) ? reach * reach : kNever;
     for (int dy = -1; dy <= 1; ++dy) {
       const std::int32_t cy = (cell_[i][1] + dy + nc_[1]) % nc_[1];
       for (int dx = -1; dx <= 1; ++dx) {
@@ -930,6 +938,7 @@ class EdmdEngine final : public core::Engine {
           Vec3 dr(x[0] - (site[0] + off), x[1] - site[1], x[2] - site[2]);
           dr[0] -= L[0] * round_to_int(dr[0] * inv_len_[0]);
           dr[1] -= L[1] * round_to_int(dr[1] * inv_len_[1]);
+          if (dr.squaredNorm() > reach2) continue;
           const double t = gravity_ ? quartic_contact_time(dr, dv, g_, g.sigma_c)
                                     : quadratic_contact_time(dr, dv, g.sigma_c);
           if (now_ + t < best.t) {

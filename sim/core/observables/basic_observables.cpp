@@ -1,7 +1,10 @@
 #include "sim/core/observables/basic_observables.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sim/core/constants.hpp"
 
@@ -44,11 +47,38 @@ void BasicObservables::on_sample(const Sample& s) {
   const double volume = st.box.length.prod();
   const double gd = st.box.shear_rate;
 
+  // Fluctuations: about the imposed profile gamma_dot z (Lees-Edwards), or between walls about
+  // the measured mean velocity of layers one diameter thick (the walls let the grains slip, so
+  // the mean profile is not the wall-to-wall line; under gravity it is far from it).
+  std::vector<Vec3> layer_mean;
+  double layer_origin = 0.0;
+  if (st.box.bounded) {
+    const double lz = st.box.length[kGradient];
+    layer_origin = -0.5 * lz;
+    const auto layers = static_cast<std::size_t>(std::max(1.0, std::floor(lz)));
+    layer_mean.assign(layers, Vec3::Zero());
+    std::vector<double> count(layers, 0.0);
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      const auto k = std::min(layers - 1, static_cast<std::size_t>(std::max(
+                                              0.0, std::floor(st.x[i][kGradient] - layer_origin))));
+      layer_mean[k] += st.v[i];
+      count[k] += 1.0;
+    }
+    for (std::size_t k = 0; k < layers; ++k)
+      if (count[k] > 0.0) layer_mean[k] /= count[k];
+  }
   Mat3 kin = Mat3::Zero();
   Vec3 wsum = Vec3::Zero();
   for (std::size_t i = 0; i < st.size(); ++i) {
     Vec3 c = st.v[i];
-    c[kFlow] -= gd * st.x[i][kGradient];
+    if (!layer_mean.empty()) {
+      const auto k = std::min(layer_mean.size() - 1,
+                              static_cast<std::size_t>(std::max(
+                                  0.0, std::floor(st.x[i][kGradient] - layer_origin))));
+      c -= layer_mean[k];
+    } else {
+      c[kFlow] -= gd * st.x[i][kGradient];
+    }
     kin.noalias() += c * c.transpose();
     if (!st.omega.empty()) wsum += st.omega[i];
   }
