@@ -60,7 +60,9 @@ struct RoughWalton {
 using Tangential = std::variant<Smooth, RoughWalton>;
 
 /// Regularisation of inelastic collapse (Luding & McNamara 1998, "TC model"): a collision in
-/// which either partner collided less than `tc` seconds before is treated as elastic (e = 1).
+/// which either partner collided less than `tc` seconds before is treated as elastic and
+/// frictionless (e = 1, no tangential impulse), so that it conserves energy; a grain-wall
+/// collision is judged by the grain's previous collision.
 /// tc = 0 disables it. Independently of tc, the EDMD engine aborts with a diagnostic when time
 /// stops advancing (collapse detected), see edmd::Engine.
 struct CollapseGuard {

@@ -1114,7 +1114,10 @@ class EdmdEngine final : public core::Engine {
     double e_before = 0.0;
     if constexpr (kRough) {
       e_before = rotational_energy(i) + rotational_energy(j);
-      imp = rough_collision(k, g, spin_[i], spin_[j], e, phys_.mu, phys_.beta0, phys_.kappa, 1.0);
+      // A regularised collision conserves energy: elastic and frictionless (with friction the
+      // rattling grains of a loaded bed would still drain their energy and collapse).
+      imp = rough_collision(k, g, spin_[i], spin_[j], e, regularised ? 0.0 : phys_.mu,
+                            regularised ? -1.0 : phys_.beta0, phys_.kappa, 1.0);
       spin_[i] += imp.dw;
       spin_[j] += imp.dw;
     } else {
@@ -1182,7 +1185,8 @@ class EdmdEngine final : public core::Engine {
     double rot_before = 0.0;
     if constexpr (kRough) {
       rot_before = rotational_energy(i);
-      res = wall_collision(k, v, spin_[i], vw, e, phys_.mu, phys_.beta0, phys_.kappa, 1.0);
+      res = wall_collision(k, v, spin_[i], vw, e, regularised ? 0.0 : phys_.mu,
+                           regularised ? -1.0 : phys_.beta0, phys_.kappa, 1.0);
       spin_[i] += res.domega;
     } else {
       res = wall_collision(k, v, Vec3::Zero(), vw, e, 0.0, -1.0, phys_.kappa, 1.0);

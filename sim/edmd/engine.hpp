@@ -30,7 +30,11 @@
 /// core::SimulationError naming the particle and the time if one particle has more than
 /// kCollapseCollisions such collisions in a row (time no longer advancing). The documented
 /// regularisation is the TC model (Scene::collapse.tc, Luding & McNamara 1998): a collision
-/// closer than tc to either partner's previous collision is elastic.
+/// closer than tc to either partner's previous collision is elastic and frictionless. Between
+/// walls under gravity it is required (core::validate): a loaded bed carries its weight by
+/// collisions, at a rate ~ g h / v per grain for rattling speeds v, and only collisions that
+/// conserve energy keep v from draining to zero (with friction left on in the window, a
+/// sheared rough bed still collapsed). A bed then costs about N z / (2 tc) events per unit time.
 #include <cstdint>
 #include <memory>
 

@@ -209,6 +209,31 @@ TEST_P(InterruptedRun, EdmdResumesBitForBitAtASample) {
                              });
 }
 
+TEST_P(InterruptedRun, BoundedEdmdUnderGravityResumesBitForBit) {
+  // Walls, gravity, rough grains, the TC model and the wall-stress bins (their series and the
+  // open bin are in the checkpoint and compared with the straight run's).
+  core::Scene scene = restart_scene(12.0);
+  core::Walls w;
+  w.diameter = w.spacing = 1e-3;
+  w.jitter_xy = w.jitter_z = 0.1e-3;
+  // A fluidised gas (sigma gamma_dot^2 / g ~ 1): a bed at rest under shear can still collapse
+  // with the TC model (README, known limitations), which is not what this test is about.
+  w.top_velocity = 0.05;
+  w.bottom_velocity = -0.05;
+  scene.boundary = w;
+  scene.body_force = core::UniformGravity{core::Vec3(0.0, 0.0, -0.02)};
+  scene.tangential = core::RoughWalton{0.3, 0.2};
+  scene.output.sample_interval = 0.0;  // automatic, in time units of the walls' shear rate
+  scene.output.checkpoint_interval = 0.0;
+  scene.collapse.tc = 0.01 * core::reduced_units(scene).time;
+  check_interrupt_and_resume(
+      scene, std::string("edmd_bounded_") + GetParam().name, [&](compare::RunOptions& opt) {
+        RaiseAt raise(GetParam().signal, 2.3, -1);
+        opt.observers = {&raise};
+        return compare::run_scene(scene, opt).interrupted;
+      });
+}
+
 TEST_P(InterruptedRun, DemVerletResumesBitForBit) {
   const core::Scene scene = dem_restart_scene(0.4, "verlet");
   check_interrupt_and_resume(scene, std::string("dem_verlet_") + GetParam().name,

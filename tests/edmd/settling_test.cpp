@@ -89,5 +89,37 @@ TEST(Settling, DroppedGrainsSettleToABedAtABoundedEventRate) {
   RecordProperty("kinetic_energy_ratio", std::to_string(kinetic() / ke0));
 }
 
+// A sheared bed of rough grains under gravity (sigma gamma_dot^2 / g ~ 0.15): before the TC
+// window also switched friction off, the rattling grains of the bed drained their energy
+// through the tangential restitution, their gaps closed to 1e-11 sigma and the run crawled
+// (9e6 events by t* = 4.5, then an inelastic-collapse abort at t* = 4.7).
+TEST(Settling, ShearedRoughBedUnderGravityKeepsABoundedEventRate) {
+  core::Scene s = test::sheared_gas(500, 0.3, 77);
+  s.restitution = core::ImpactVelocityRestitution{0.84, 0.5};
+  core::Walls w;
+  w.diameter = w.spacing = 1e-3;
+  w.jitter_xy = w.jitter_z = 0.1e-3;
+  w.top_velocity = 0.02;
+  w.bottom_velocity = -0.02;
+  s.boundary = w;
+  s.body_force = core::UniformGravity{Vec3(0.0, 0.0, -0.1)};
+  s.tangential = core::RoughWalton{0.3, 0.2};
+  s.collapse.tc = 0.01 * core::reduced_units(s).time;
+  core::validate(s);
+  auto engine = edmd::make_engine(s);
+  const auto n = static_cast<double>(s.particles.count);
+  double worst_rate = 0.0;
+  std::int64_t events = 0;
+  for (int k = 1; k <= 12; ++k) {
+    engine->advance_to(0.5 * k);
+    const std::int64_t now = engine->counters().events;
+    worst_rate = std::max(worst_rate, static_cast<double>(now - events) / 0.5);
+    events = now;
+  }
+  EXPECT_LT(worst_rate, n * 12.0 / 0.01);
+  EXPECT_EQ(engine->counters().rapid, 0);
+  EXPECT_GT(engine->counters().regularised, 1000);
+}
+
 }  // namespace
 }  // namespace granular
