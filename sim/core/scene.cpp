@@ -101,7 +101,9 @@ Vec3 Scene::box_lengths() const {
   const double grains = static_cast<double>(p.count) * kPi * p.diameter * p.diameter * p.diameter / 6.0;
   const auto* walls = std::get_if<Walls>(&boundary);
   if (walls == nullptr) {
-    const double c = std::cbrt(grains / p.solid_fraction / (a[0] * a[1] * a[2]));
+    const double volume = static_cast<double>(p.count) * kPi * p.diameter * p.diameter *
+                          p.diameter / (6.0 * p.solid_fraction);
+    const double c = std::cbrt(volume / (a[0] * a[1] * a[2]));
     return {c * a[0], c * a[1], c * a[2]};
   }
   // Hemisphere volume of both walls per unit wall area: 2 (pi sigma_w^3/12) / spacing^2.
