@@ -71,7 +71,11 @@ class H5mdTrajectory {
     offset_ = p.open_dataset("box/lees_edwards_offset/value");
     if (p.exists("spin")) spin_ = p.open_dataset("spin/value");
     if (p.exists("le_shift_x")) le_shift_ = p.open_dataset("le_shift_x/value");
-    shear_rate_ = p.open_group("box").attr_double("shear_rate");
+    const h5::Group box = p.open_group("box");
+    shear_rate_ = box.attr_double("shear_rate");
+    // Between walls z is not periodic (H5MD boundary "none") and the walls' mean speed is given.
+    bounded_ = box.attr_string_array("boundary").at(2) == "none";
+    if (bounded_ && box.has_attr("flow_offset")) flow_offset_ = box.attr_double("flow_offset");
     times_ = p.open_dataset("position/time").read<double>();
   }
   [[nodiscard]] std::size_t frames() const { return times_.size(); }
@@ -84,6 +88,8 @@ class H5mdTrajectory {
     const auto e = edges_.read_row<double>(f);
     s.box.length = core::Vec3(e[0], e[1], e[2]);
     s.box.shear_rate = shear_rate_;
+    s.box.bounded = bounded_;
+    s.box.flow_offset = flow_offset_;
     s.box.le_offset = offset_.read_row<double>(f).at(0);
     const auto x = position_.read_row<double>(f);
     const auto v = velocity_.read_row<double>(f);
@@ -112,6 +118,8 @@ class H5mdTrajectory {
   std::string group_;
   h5::Dataset position_, velocity_, image_, species_, edges_, offset_, spin_, le_shift_;
   double shear_rate_ = 0.0;
+  bool bounded_ = false;
+  double flow_offset_ = 0.0;
   std::vector<double> times_;
 };
 

@@ -69,6 +69,35 @@ def law_colour(key, curves):
     return "tab:red" if abs(c.get("e0", 0) - 0.84) < 1e-9 else "tab:blue"
 
 
+def bounded_profiles(bounded, save):
+    """Fig. 10: layer profiles across the gap (solid fraction, mean velocity, temperature)."""
+    if not bounded:
+        return
+    fig, axes = plt.subplots(1, 3, figsize=(12, 4.2))
+    for key, r in sorted(bounded.items()):
+        p = r.get("arrays", {}).get("profile")
+        if not p:
+            continue
+        lz = p["lz"]
+        z = [x / lz for x in p["z"]]
+        info = r["scene_info"]
+        lab = "phi = %g, e0 = %g" % (info["solid_fraction"], info["e0"])
+        axes[0].errorbar(z, p["solid_fraction"]["mean"], yerr=p["solid_fraction"]["error"],
+                         fmt="o-", ms=3, lw=0.8, label=lab)
+        axes[1].errorbar(z, [v / lz for v in p["velocity_x"]["mean"]],
+                         yerr=[(e or 0) / lz for e in p["velocity_x"]["error"]], fmt="o", ms=3,
+                         label=lab)
+        axes[2].errorbar(z, p["T"]["mean"], yerr=p["T"]["error"], fmt="o-", ms=3, lw=0.8,
+                         label="T*: " + lab)
+    axes[1].plot([-0.5, 0.5], [-0.5, 0.5], "k-", lw=0.8, label="no-slip line between the walls")
+    for ax, name in zip(axes, ("solid fraction (grains)", "<v_x> / (V_top - V_bottom)", "T*")):
+        ax.set_xlabel("z / L_z (walls at -1/2 and +1/2)")
+        ax.set_ylabel(name)
+        ax.legend(fontsize=6)
+    fig.suptitle("Fig. 10: bounded shear between rough walls: wall slip, hottest at the walls")
+    save(fig, "fig10_bounded_profiles.png")
+
+
 def main(out):
     cases_list = load(os.path.join(out, "report_cases.json"), [])
     curves = load(os.path.join(out, "theory_curves.json"), {}).get("curves", {})
@@ -88,6 +117,9 @@ def main(out):
         print("make_figures: no run records in", out)
         return 0
     made = []
+    # Runs between walls get their own figures (Sec. IV); the Sec. III figures take the rest.
+    bounded = {k: r for k, r in runs.items() if r.get("scene_info", {}).get("bounded")}
+    runs = {k: r for k, r in runs.items() if k not in bounded}
 
     def save(fig, name):
         fig.tight_layout()
@@ -391,6 +423,7 @@ def main(out):
     fig.suptitle("Fig. 7: free times (a) PDFs, (b) mean free time")
     save(fig, "fig7_free_times.png")
 
+    bounded_profiles(bounded, save)
     print("make_figures: wrote", ", ".join(made))
     return 0
 

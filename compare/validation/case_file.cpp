@@ -206,6 +206,8 @@ const std::vector<std::string>& observable_names() {
       "wall_P_star_zz_bottom", "wall_P_star_zz_top", "wall_P_star_xz_bottom",
       "wall_P_star_xz_top", "wall_friction_bottom", "wall_friction_top", "wall_power_in_star",
       "wall_dissipation_star",
+      "wall_T_ratio",    // T* of the wall layers over the central layers (Fig. 10: > 1)
+      "wall_slip_star",  // wall layer's speed beyond the no-slip line, over the speed difference
   };
   return kNames;
 }

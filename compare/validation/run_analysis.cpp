@@ -12,6 +12,7 @@
 #include "sim/core/observables/layer_profiles.hpp"
 #include "sim/core/observables/mixing.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
+#include "sim/core/walls.hpp"
 #include "compare/validation/json_number.hpp"
 
 namespace granular::compare::validation {
@@ -64,6 +65,7 @@ core::Box reduced_box(const core::Scene& s) {
   core::Box b;
   b.length = s.box_lengths() / s.particles.diameter;
   b.shear_rate = s.shear_rate() > 0.0 ? 1.0 : 0.0;
+  b.bounded = s.bounded();
   return b;
 }
 
@@ -337,6 +339,37 @@ json RunAnalysis::record(const std::string& summary_json) const {
       arrays["profile"]["spin_y"] = estimates(lp.spin[1]);
       arrays["profile"]["Theta"] = estimates(lp.rotational_temperature_mean);
     }
+    // Between walls (Fig. 10): the grains are hottest next to the walls and slip there.
+    const std::size_t nl = lp.z.size();
+    if (m.box.bounded && nl >= 4 && lp.samples > 0) {
+      const auto& T = lp.temperature_mean;
+      const std::size_t c1 = (nl - 1) / 2, c2 = nl / 2;
+      const double wall_t = 0.5 * (T[0].mean + T[nl - 1].mean);
+      const double centre_t = 0.5 * (T[c1].mean + T[c2].mean);
+      const double e_wall = 0.5 * std::hypot(T[0].error, T[nl - 1].error);
+      const double e_centre = 0.5 * std::hypot(T[c1].error, T[c2].error);
+      const double ratio = wall_t / centre_t;
+      meas["wall_T_ratio"] =
+          measurement(ratio, std::abs(ratio) * std::hypot(e_wall / wall_t, e_centre / centre_t),
+                      "T* of the two wall layers over the two central layers (layer profile)");
+      // Slip: how much faster the wall layer moves relative to its wall than the no-slip
+      // wall-to-wall line would at the layer's centre, over the wall speed difference.
+      const auto& walls = core::make_walls(m.scene);
+      const auto& vx = lp.velocity[0];
+      const double lz = m.box.length[core::kGradient];
+      const double dv = walls[1].velocity_x - walls[0].velocity_x;
+      const double line_b = dv / lz * (lp.z[0] + 0.5 * lz);
+      const double line_t = dv / lz * (0.5 * lz - lp.z[nl - 1]);
+      const double slip = 0.5 * ((vx[0].mean - walls[0].velocity_x - line_b) +
+                                 (walls[1].velocity_x - vx[nl - 1].mean - line_t));
+      meas["wall_slip_star"] =
+          measurement(slip / dv, 0.5 * std::hypot(vx[0].error, vx[nl - 1].error) / dv,
+                      "wall layer's speed relative to its wall beyond the no-slip line, over the "
+                      "wall speed difference, mean of both walls");
+    } else {
+      meas["wall_T_ratio"] = measurement(kNaN, kNaN, "no walls in this scene");
+      meas["wall_slip_star"] = measurement(kNaN, kNaN, "no walls in this scene");
+    }
   }
 
   // ---- velocity / spin PDFs ----
@@ -387,6 +420,7 @@ json RunAnalysis::record(const std::string& summary_json) const {
                {"equilibration", m.t_eq},
                {"production", m.t_prod},
                {"rough", spins},
+               {"bounded", m.box.bounded},
                {"seed", m.scene.seed}};
   if (const auto* c = std::get_if<core::ConstantRestitution>(&m.scene.restitution)) {
     info["restitution"] = "constant";

@@ -19,10 +19,11 @@ struct LayerGrid {
   std::size_t count = 1;
   bool periodic = false;
 
-  /// The whole periodic box [-Lz/2, Lz/2) in `count` layers (Lees-Edwards / periodic scenes).
+  /// The whole box [-Lz/2, Lz/2) in `count` layers: periodic (Lees-Edwards / periodic
+  /// scenes), or between walls from one wall plane to the other, not periodic.
   [[nodiscard]] static LayerGrid from_box(const Box& box, std::size_t count) {
     const double lz = box.length[kGradient];
-    return LayerGrid{-0.5 * lz, 0.5 * lz, count, true};
+    return LayerGrid{-0.5 * lz, 0.5 * lz, count, !box.bounded};
   }
 
   [[nodiscard]] double span() const { return z_hi - z_lo; }
