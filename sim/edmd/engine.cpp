@@ -1102,14 +1102,8 @@ class EdmdEngine final : public core::Engine {
     const double r = dr.norm();
     const Vec3 k = dr / r;
     const Vec3 g = -dv;  // v_i - v_j (image frame)
-    double e = rest_(k.dot(g));
-    bool regularised = false;
-    if (phys_.tc > 0.0 &&
-        (now_ - t_last_coll_[i] < phys_.tc || now_ - t_last_coll_[j] < phys_.tc)) {
-      e = 1.0;
-      regularised = true;
-      ++counters_.regularised;
-    }
+    const bool regularised = regularise(i, static_cast<std::int64_t>(j));
+    const double e = regularised ? 1.0 : rest_(k.dot(g));
     PairImpulse imp;
     double e_before = 0.0;
     if constexpr (kRough) {
@@ -1152,6 +1146,16 @@ class EdmdEngine final : public core::Engine {
     predict_pair(i, j);
   }
 
+  /// TC model: true, and counted, when the collision of i with j (j < 0: a wall) falls within
+  /// tc of either grain's previous collision; it is then elastic and frictionless.
+  bool regularise(std::size_t i, std::int64_t j) {
+    if (!(phys_.tc > 0.0)) return false;
+    const bool within = now_ - t_last_coll_[i] < phys_.tc ||
+                        (j >= 0 && now_ - t_last_coll_[static_cast<std::size_t>(j)] < phys_.tc);
+    if (within) ++counters_.regularised;
+    return within;
+  }
+
   /// Collision of particle i with obstacle o (a wall particle or a backstop): the wall rule
   /// (wall_collision.hpp, the infinite-mass limit of the pair rule) with the wall's velocity.
   void wall_collide(std::size_t i, std::int32_t o) {
@@ -1174,13 +1178,8 @@ class EdmdEngine final : public core::Engine {
     }
     const Vec3 vw(g.vx, 0.0, 0.0);
     const double vn = k.dot(v - vw);
-    double e = rest_(vn);
-    bool regularised = false;
-    if (phys_.tc > 0.0 && now_ - t_last_coll_[i] < phys_.tc) {
-      e = 1.0;
-      regularised = true;
-      ++counters_.regularised;
-    }
+    const bool regularised = regularise(i, -1);
+    const double e = regularised ? 1.0 : rest_(vn);
     WallCollisionResult res;
     double rot_before = 0.0;
     if constexpr (kRough) {
