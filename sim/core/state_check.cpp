@@ -132,7 +132,7 @@ class CellList {
 /// with its x shift by the LE offset, then x and y).
 Vec3 minimum_image(Vec3 dr, const Box& box) {
   const Vec3& L = box.length;
-  const double shifts = std::round(dr[2] / L[2]);
+  const double shifts = box.bounded ? 0.0 : std::round(dr[2] / L[2]);  // walls: z not periodic
   dr[2] -= shifts * L[2];
   dr[0] -= shifts * box.le_offset;
   dr[0] -= L[0] * std::round(dr[0] / L[0]);

@@ -155,6 +155,20 @@ std::vector<Vec3> fcc_crystal(int cells, double a) {
   return x;
 }
 
+// Two grains beside opposite walls are one diameter apart through the periodic z face of an
+// unbounded box, and Lz - 1 apart between walls: a bond only in the first case, for the cell
+// search and its brute-force twin alike.
+TEST(BondOrder, NoBondsThroughTheWallsOfABoundedBox) {
+  Box box;
+  box.length = Vec3(6.0, 6.0, 6.0);
+  const std::vector<Vec3> x = {Vec3(0.0, 0.0, -2.5), Vec3(0.0, 0.0, 2.5)};
+  EXPECT_EQ(find_bonds(x, box).size(), 1u);
+  EXPECT_EQ(find_bonds_brute_force(x, box).size(), 1u);
+  box.bounded = true;
+  EXPECT_TRUE(find_bonds(x, box).empty());
+  EXPECT_TRUE(find_bonds_brute_force(x, box).empty());
+}
+
 TEST(BondOrder, PeriodicFccCrystalInBox) {
   const double a = std::sqrt(2.0);  // nearest-neighbour distance 1; second shell at 1.414 > r_c
   const int cells = 4;

@@ -106,6 +106,7 @@ std::vector<Bond> find_bonds(std::span<const Vec3> x, const Box& box, double cut
     const CellRange yr = cover(pi[1], cutoff, ly, cw[1], nc[1]);
     for (long kz = zr_first; kz <= zr_last; ++kz) {
       const long b = floor_div(kz, nc[2]);
+      if (box.bounded && b != 0) continue;  // between walls z is not periodic
       const long jz = kz - b * nc[2];
       const double bd = static_cast<double>(b);
       const double shift_x = bd * box.le_offset;  // image of j: x_j + b * offset

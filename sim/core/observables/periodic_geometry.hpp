@@ -22,7 +22,8 @@ namespace granular::core::observables {
 /// pair closer than half the smallest box edge.
 [[nodiscard]] inline Vec3 minimum_image(const Vec3& dr, const Box& box) {
   Vec3 r = dr;
-  const double b = -std::floor(r[kGradient] / box.length[kGradient] + 0.5);
+  // Between walls z is not periodic.
+  const double b = box.bounded ? 0.0 : -std::floor(r[kGradient] / box.length[kGradient] + 0.5);
   r[kGradient] += b * box.length[kGradient];
   r[kFlow] += b * box.le_offset;
   r[kFlow] = wrap_centred(r[kFlow], box.length[kFlow]);
@@ -35,7 +36,7 @@ namespace granular::core::observables {
 /// then x and y are folded into [-L/2, L/2).
 [[nodiscard]] inline Vec3 fold_into_box(const Vec3& p, const Box& box) {
   Vec3 q = p;
-  const double b = std::floor(q[kGradient] / box.length[kGradient] + 0.5);
+  const double b = box.bounded ? 0.0 : std::floor(q[kGradient] / box.length[kGradient] + 0.5);
   q[kGradient] -= b * box.length[kGradient];
   q[kFlow] -= b * box.le_offset;
   q[kFlow] = wrap_centred(q[kFlow], box.length[kFlow]);
