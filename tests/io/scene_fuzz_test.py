@@ -31,8 +31,9 @@ SHRINK = {
     "edmd": {"particles.count": "108", "run.duration_strain": "0.2",
              "run.equilibration_strain": "0", "output.sample_interval_strain": "0",
              "initial.melt_collisions_per_particle": "2"},
-    # Bounded scenes: a gap of 5 sigma keeps 400 grains in a box wider than 4 sigma.
-    "walls": {"particles.count": "400", "boundary.sigma_star": "0.2",
+    # Bounded scenes: 3000 grains in a gap of 25 sigma give a box wider than 4 sigma, and leave
+    # the FCC-melt start room for the shipped phi <= 0.59.
+    "walls": {"particles.count": "3000", "boundary.sigma_star": "0.04",
               "run.duration_strain": "0.2", "run.equilibration_strain": "0",
               "output.sample_interval_strain": "0", "output.wall_stress_interval_strain": "0",
               "initial.melt_collisions_per_particle": "2"},
