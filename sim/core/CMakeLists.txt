@@ -1,6 +1,7 @@
 add_library(granular_core STATIC
   scene.cpp
   lattice.cpp
+  packing.cpp
   state_check.cpp
   walls.cpp
   observables/basic_observables.cpp

@@ -258,7 +258,13 @@ void validate(const Scene& s) {
   } else if (init.placement == Placement::kRandom) {
     require(p.solid_fraction <= 0.30, "particles.solid_fraction", p.solid_fraction,
             "random sequential addition reaches at most 0.30 here; use initial.placement = "
-            "\"fcc_melt\"");
+            "\"random_dense\" or \"fcc_melt\"");
+  } else if (init.placement == Placement::kRandomDense) {
+    // The soft-sphere quench slows near the jamming density of a fast quench (~0.64): 0.63
+    // takes ~1e4 steps at N = 4000, 0.64 does not clear its overlaps.
+    require(p.solid_fraction <= L::kMaxRandomDense, "particles.solid_fraction", p.solid_fraction,
+            "a random dense packing reaches at most " + format_value(L::kMaxRandomDense) +
+                " (jamming of a fast quench near 0.64); use initial.placement = \"fcc_melt\"");
   }
   if (init.velocity == VelocityInit::kPaperShear) {
     require(s.shear_rate() > 0.0, "initial.velocity", 0.0,

@@ -108,6 +108,8 @@ using BodyForce = std::variant<NoGravity, UniformGravity>;
 enum class Placement {
   kFccMelt,  ///< FCC lattice sites (random subset), then an elastic melt stage; phi <= 0.74 N/M
   kRandom,   ///< random sequential addition; phi <= ~0.30 in practice
+  kRandomDense,  ///< random points, overlaps removed by a soft-sphere quench (packing.hpp);
+                 ///< phi <= 0.63, an amorphous start for dense and bounded scenes
 };
 enum class VelocityInit {
   kPaperShear,  ///< v_x = gamma_dot z + noise * gamma_dot * Lz * U(-1/2,1/2), v_y = v_z = 0 (Sec. III)
@@ -209,6 +211,8 @@ inline constexpr double kMaxNoise = 10.0;
 /// Elastic melt stage [collisions per particle]: the lattice is disordered after ~10; 1e4 keeps
 /// the stage below the cost of a long production run.
 inline constexpr double kMaxMeltCollisions = 1e4;
+/// Densest initial.placement = "random_dense" (the quench jams near 0.64).
+inline constexpr double kMaxRandomDense = 0.63;
 /// Initial temperature theta [m^2/s^2]: thermal speeds up to 1e4 m/s.
 inline constexpr double kMaxTemperature = 1e8;
 /// Any run length or output interval, in time units (1/gamma_dot, or sigma/sqrt(theta)): the

@@ -10,68 +10,27 @@
 
 #include "sim/core/engine.hpp"
 #include "sim/core/error.hpp"
-#include "sim/core/interrupt.hpp"
 #include "sim/core/lattice.hpp"
+#include "sim/core/packing.hpp"
 
 namespace granular::dem {
 namespace {
 
 using core::Vec3;
 
+/// A spatially coherent order (cache locality of the force loop).
+void spatial_order(std::vector<Vec3>& x) {
+  std::sort(x.begin(), x.end(), [](const Vec3& a, const Vec3& b) {
+    return std::tie(a[2], a[1], a[0]) < std::tie(b[2], b[1], b[0]);
+  });
+}
+
 std::vector<Vec3> fcc_subset(const core::Scene& scene, const Vec3& L, std::mt19937_64& rng) {
   const auto n = static_cast<std::size_t>(scene.particles.count);
   std::vector<Vec3> sites = core::fcc_positions(
       n, core::fcc_layout(scene.particles.count, scene.particles.box_aspect), L, rng);
-  // Keep a spatially coherent order (cache locality of the force loop).
-  std::sort(sites.begin(), sites.end(), [](const Vec3& a, const Vec3& b) {
-    return std::tie(a[2], a[1], a[0]) < std::tie(b[2], b[1], b[0]);
-  });
+  spatial_order(sites);
   return sites;
-}
-
-std::vector<Vec3> random_placement(std::size_t n, const Vec3& L, std::mt19937_64& rng) {
-  // Random sequential addition with a cell grid of unit cells.
-  std::array<int, 3> nc{};
-  for (int d = 0; d < 3; ++d) nc[d] = std::max(1, static_cast<int>(std::floor(L[d])));
-  std::vector<std::vector<std::int32_t>> grid(static_cast<std::size_t>(nc[0]) * nc[1] * nc[2]);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  std::vector<Vec3> out;
-  out.reserve(n);
-  auto cell = [&](const Vec3& p, int d) {
-    int c = static_cast<int>(std::floor((p[d] / L[d] + 0.5) * nc[d]));
-    return std::clamp(c, 0, nc[d] - 1);
-  };
-  const std::size_t max_attempts = 1000 * n + 100000;
-  std::size_t attempts = 0;
-  while (out.size() < n) {
-    if ((attempts & 0x3FF) == 0) core::throw_if_interrupted("the random placement of the initial state");
-    if (++attempts > max_attempts)
-      throw core::SceneError("particles.solid_fraction", "(random placement)",
-                             "random sequential addition jammed; use initial.placement = "
-                             "\"fcc_melt\"");
-    const Vec3 p(u(rng) * L[0], u(rng) * L[1], u(rng) * L[2]);
-    bool ok = true;
-    const int cx = cell(p, 0), cy = cell(p, 1), cz = cell(p, 2);
-    for (int dz = -1; dz <= 1 && ok; ++dz)
-      for (int dy = -1; dy <= 1 && ok; ++dy)
-        for (int dx = -1; dx <= 1 && ok; ++dx) {
-          const int gx = (cx + dx + nc[0]) % nc[0], gy = (cy + dy + nc[1]) % nc[1],
-                    gz = (cz + dz + nc[2]) % nc[2];
-          for (auto q : grid[static_cast<std::size_t>(gx + nc[0] * (gy + nc[1] * gz))]) {
-            Vec3 d = out[static_cast<std::size_t>(q)] - p;
-            for (int a = 0; a < 3; ++a) d[a] -= L[a] * std::round(d[a] / L[a]);
-            if (d.squaredNorm() < 1.0) {
-              ok = false;
-              break;
-            }
-          }
-        }
-    if (!ok) continue;
-    grid[static_cast<std::size_t>(cx + nc[0] * (cy + nc[1] * cz))].push_back(
-        static_cast<std::int32_t>(out.size()));
-    out.push_back(p);
-  }
-  return out;
 }
 
 }  // namespace
@@ -85,8 +44,18 @@ core::ParticleState initial_state(const core::Scene& scene, std::uint64_t seed) 
   s.box.length = L;
   s.box.shear_rate = scene.shear_rate() * u.time;
   s.box.le_offset = 0.0;
-  s.x = scene.initial.placement == core::Placement::kFccMelt ? fcc_subset(scene, L, rng)
-                                                             : random_placement(n, L, rng);
+  switch (scene.initial.placement) {
+    case core::Placement::kFccMelt:
+      s.x = fcc_subset(scene, L, rng);
+      break;
+    case core::Placement::kRandomDense:
+      s.x = core::random_dense_positions(n, {L, nullptr}, rng);
+      spatial_order(s.x);
+      break;
+    case core::Placement::kRandom:
+      s.x = core::random_sequential_positions(n, L, rng);
+      break;
+  }
   s.v.assign(n, Vec3::Zero());
   s.omega.assign(n, Vec3::Zero());
   s.image.assign(n, core::Int3::Zero());

@@ -6,7 +6,8 @@
 ///    filling the box (cells per axis as in core::validate, so the nearest-neighbour distance is
 ///    >= sigma and nothing overlaps). There is no separate melt stage: the shear melts the
 ///    lattice (the DEM engine ignores initial.melt_collisions_per_particle).
-///  - Placement kRandom: random sequential addition without overlap.
+///  - Placement kRandom: random sequential addition without overlap (core::packing).
+///  - Placement kRandomDense: the soft-sphere quench of core::random_dense_positions.
 ///  - Velocities kPaperShear (paper Sec. III): v_x = gamma_dot z + noise gamma_dot Lz U(-1/2,1/2)
 ///    with the mean of the random part removed, v_y = v_z = 0, zero spins. kMaxwell: Gaussian
 ///    with <c_a^2> = theta0 per component around the shear profile, zero mean peculiar momentum.

@@ -11,6 +11,7 @@
 #include "sim/core/error.hpp"
 #include "sim/core/interrupt.hpp"
 #include "sim/core/lattice.hpp"
+#include "sim/core/packing.hpp"
 #include "sim/core/walls.hpp"
 #include "sim/edmd/cell_rows.hpp"
 #include "sim/edmd/collision_rules.hpp"
@@ -1381,30 +1382,6 @@ std::unique_ptr<core::Engine> build(const core::Scene& scene, const core::Partic
       scene.restitution);
 }
 
-std::vector<Vec3> random_positions(std::size_t n, const Vec3& L, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  std::vector<Vec3> x;
-  x.reserve(n);
-  std::size_t attempts = 0;
-  while (x.size() < n) {
-    if ((attempts & 0x3FF) == 0) core::throw_if_interrupted("the random placement of the initial state");
-    if (++attempts > 1000 * n + 100000)
-      throw core::SimulationError("random sequential addition failed to place all particles");
-    const Vec3 p(u(rng) * L[0], u(rng) * L[1], u(rng) * L[2]);
-    bool ok = true;
-    for (const auto& q : x) {  // O(N^2); only used for small, dilute scenes
-      Vec3 d = p - q;
-      for (int k = 0; k < 3; ++k) d[k] -= L[k] * std::nearbyint(d[k] / L[k]);
-      if (d.squaredNorm() < 1.0) {
-        ok = false;
-        break;
-      }
-    }
-    if (ok) x.push_back(p);
-  }
-  return x;
-}
-
 void maxwell_velocities(std::vector<Vec3>& v, double theta, std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, std::sqrt(theta));
   Vec3 mean = Vec3::Zero();
@@ -1486,8 +1463,12 @@ core::ParticleState initial_state(const core::Scene& scene) {
           s.x[i][d] -= L[d] * std::floor(s.x[i][d] / L[d] + 0.5);
       }
     }
+  } else if (scene.initial.placement == core::Placement::kRandomDense) {
+    // Amorphous start: random points, overlaps with grains, wall particles and backstops
+    // removed by a soft-sphere quench (no lattice decides the structure in advance).
+    s.x = core::random_dense_positions(n, {L, &melt_physics.walls}, rng);
   } else {
-    s.x = random_positions(n, fill, rng);
+    s.x = core::random_sequential_positions(n, fill, rng);
   }
   if (scene.initial.velocity == core::VelocityInit::kPaperShear) {
     // Paper Sec. III: v_x = gamma_dot z + small random part, v_y = v_z = 0, no spin.

@@ -381,8 +381,11 @@ core::Scene convert(const toml::table& root) {
 
   // [initial]
   Section in = top.sub("initial");
-  const std::string place = in.string("placement", "fcc_melt", {"fcc_melt", "random"});
-  s.initial.placement = place == "random" ? core::Placement::kRandom : core::Placement::kFccMelt;
+  const std::string place =
+      in.string("placement", "fcc_melt", {"fcc_melt", "random", "random_dense"});
+  s.initial.placement = place == "random"         ? core::Placement::kRandom
+                        : place == "random_dense" ? core::Placement::kRandomDense
+                                                  : core::Placement::kFccMelt;
   s.initial.melt_collisions_per_particle = in.number("melt_collisions_per_particle", 20.0);
   const std::string vel = in.string("velocity", gamma_dot > 0.0 ? "paper_shear" : "maxwell",
                                     {"paper_shear", "maxwell"});

@@ -6,3 +6,4 @@ endforeach()
 granular_add_test(core_state_check_test SOURCES state_check_test.cpp LIBS granular_core
   LABELS unit)
 granular_add_test(core_walls_test SOURCES walls_test.cpp LIBS granular_core LABELS unit)
+granular_add_test(core_packing_test SOURCES packing_test.cpp LIBS granular_core LABELS unit)
