@@ -208,6 +208,12 @@ const std::vector<std::string>& observable_names() {
       "wall_dissipation_star",
       "wall_T_ratio",    // T* of the wall layers over the central layers (Fig. 10: > 1)
       "wall_slip_star",  // wall layer's speed beyond the no-slip line, over the speed difference
+      "local_shear_rate_star",  // slope of V_x over the central half of the gap / apparent rate
+      "D_star_z_local",         // central-tracer D_z over sigma^2 times the local shear rate
+      // Q6 in the bottom, central and top third of a bounded gap
+      "Q6_bottom", "Q6_centre", "Q6_top", "Q6_sqrtNb_bottom", "Q6_sqrtNb_centre",
+      "Q6_sqrtNb_top",
+      "S_kz_peak",  // the largest S(k_z) for 4 < k_z sigma < 10 (layering: Figs. 12-13)
   };
   return kNames;
 }

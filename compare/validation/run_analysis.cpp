@@ -10,7 +10,9 @@
 #include "sim/core/observables/displacement.hpp"
 #include "sim/core/observables/free_times.hpp"
 #include "sim/core/observables/layer_profiles.hpp"
+#include "sim/core/observables/least_squares.hpp"
 #include "sim/core/observables/mixing.hpp"
+#include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
 #include "sim/core/walls.hpp"
 #include "compare/validation/json_number.hpp"
@@ -94,8 +96,21 @@ struct RunAnalysis::Impl {
   std::unique_ptr<obs::MsdObserver> msd;
   std::unique_ptr<obs::MixingObserver> mixing;
   std::unique_ptr<obs::FreeTimeObserver> free_times;
+  std::unique_ptr<obs::StructureFactorObserver> structure;
   obs::FreeTimeOptions free_time_options;
 };
+
+namespace {
+/// Between walls: Q6 is also measured in the bottom, central and top third of the gap.
+constexpr const char* kThirds[3] = {"bottom", "centre", "top"};
+/// Between walls, the tracers of the MSD are the grains of the central slab |Z*| < 0.1 at each
+/// time origin (seed Sec. IV A), Z* = z / L_z.
+constexpr double kTracerSlab = 0.1;
+/// S(k_z) modes up to k_z = 12 / sigma (the first peak of layers ~ 2 pi / 0.9 = 7).
+constexpr double kStructureKMax = 12.0;
+/// The first S(k_z) peak is searched in 4 < k_z sigma < 10.
+constexpr double kPeakKLo = 4.0, kPeakKHi = 10.0;
+}  // namespace
 
 RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
     : impl_(std::make_unique<Impl>()) {
@@ -127,6 +142,9 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
   obs::BondOrderOptions bo;
   bo.cutoff = settings.bond_cutoff;
   bo.degrees = {6};
+  const double lz = m.box.length[core::kGradient];
+  if (m.box.bounded)
+    for (int k = 0; k < 3; ++k) bo.slabs.push_back({lz * (k / 3.0 - 0.5), lz * ((k + 1) / 3.0 - 0.5)});
   m.bonds = std::make_unique<obs::BondOrderObserver>(bo);
 
   obs::MsdOptions mo;
@@ -135,6 +153,10 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
       static_cast<std::size_t>(settings.msd_lag_fraction * static_cast<double>(prod_samples)), 10,
       settings.msd_max_lag_cap);
   mo.origin_stride = std::max<std::size_t>(1, mo.max_lag / 25);
+  if (m.box.bounded) {
+    mo.tag_z_lo = -kTracerSlab * lz;
+    mo.tag_z_hi = kTracerSlab * lz;
+  }
   m.msd = std::make_unique<obs::MsdObserver>(mo);
 
   obs::MixingOptions mx;
@@ -143,14 +165,18 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
   m.mixing = std::make_unique<obs::MixingObserver>(mx);
 
   m.free_times = std::make_unique<obs::FreeTimeObserver>(m.free_time_options);
+
+  obs::StructureFactorOptions sf;
+  sf.m_max = static_cast<std::size_t>(std::ceil(kStructureKMax * lz / (2.0 * M_PI)));
+  m.structure = std::make_unique<obs::StructureFactorObserver>(sf);
 }
 
 RunAnalysis::~RunAnalysis() = default;
 
 std::vector<core::Observer*> RunAnalysis::observers() {
   Impl& m = *impl_;
-  return {m.profiles.get(), m.pdfs.get(), m.bonds.get(), m.msd.get(), m.mixing.get(),
-          m.free_times.get()};
+  return {m.profiles.get(), m.pdfs.get(),        m.bonds.get(),    m.msd.get(),
+          m.mixing.get(),   m.free_times.get(), m.structure.get()};
 }
 
 json RunAnalysis::record(const std::string& summary_json) const {
@@ -233,8 +259,10 @@ json RunAnalysis::record(const std::string& summary_json) const {
       const double err = std::isfinite(f.block_error) ? f.block_error : f.fit_error;
       meas["D_star_z"] = measurement(
           f.diffusion, err,
-          "Einstein fit over t* in [" + std::to_string(f.t_start) + ", " + std::to_string(f.t_end) +
-              "], " + (std::isfinite(f.block_error) ? "block error over origins" : "OLS error"));
+          std::string(m.box.bounded ? "central tracers |Z*| < 0.1 at each origin; " : "") +
+              "Einstein fit over t* in [" + std::to_string(f.t_start) + ", " +
+              std::to_string(f.t_end) + "], " +
+              (std::isfinite(f.block_error) ? "block error over origins" : "OLS error"));
     } else {
       meas["D_star_z"] = measurement(kNaN, kNaN, "no diffusive window found in the MSD");
     }
@@ -262,12 +290,42 @@ json RunAnalysis::record(const std::string& summary_json) const {
       meas["Q6"] = measurement(kNaN, kNaN, "no production samples");
       meas["Q6_sqrtNb"] = measurement(kNaN, kNaN, "no production samples");
     }
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::string name = std::string("_") + kThirds[k];
+      if (m.box.bounded && b.samples > 0 && b.q.size() > k + 1) {
+        const std::string note = std::string("bonds with midpoints in the ") + kThirds[k] +
+                                 " third of the gap, mean N_b = " + std::to_string(b.bonds[k + 1].mean);
+        meas["Q6" + name] = measurement(b.q[k + 1].mean, b.q[k + 1].error, note);
+        meas["Q6_sqrtNb" + name] = measurement(b.q_sqrt_nb[k + 1].mean, b.q_sqrt_nb[k + 1].error, note);
+      } else {
+        const char* why = m.box.bounded ? "no production samples" : "no walls in this scene";
+        meas["Q6" + name] = measurement(kNaN, kNaN, why);
+        meas["Q6_sqrtNb" + name] = measurement(kNaN, kNaN, why);
+      }
+    }
     std::vector<double> t, q;
     for (const auto& smp : m.bonds->series()) {
       t.push_back(smp.t);
       q.push_back(smp.q_sqrt_nb.empty() ? kNaN : smp.q_sqrt_nb[0]);
     }
     arrays["q6"] = {{"t", thin(t, 400)}, {"q6_sqrt_nb", thin(q, 400)}, {"cutoff", m.settings.bond_cutoff}};
+  }
+
+  // ---- S(k_z) ----
+  {
+    const obs::StructureFactorResult sf = m.structure->result();
+    std::size_t best = sf.k.size();
+    for (std::size_t j = 0; j < sf.k.size(); ++j)
+      if (sf.k[j] > kPeakKLo && sf.k[j] < kPeakKHi && (best == sf.k.size() || sf.s[j].mean > sf.s[best].mean))
+        best = j;
+    if (sf.samples > 0 && best < sf.k.size()) {
+      meas["S_kz_peak"] = measurement(sf.s[best].mean, sf.s[best].error,
+                                      "largest S(k_z) for 4 < k_z sigma < 10, at k_z sigma = " +
+                                          std::to_string(sf.k[best]));
+    } else {
+      meas["S_kz_peak"] = measurement(kNaN, kNaN, "no production samples or no mode in range");
+    }
+    arrays["structure_factor"] = {{"k", sf.k}, {"S", estimates(sf.s)}, {"samples", sf.samples}};
   }
 
   // ---- mixing ----
@@ -362,13 +420,38 @@ json RunAnalysis::record(const std::string& summary_json) const {
       const double line_t = dv / lz * (0.5 * lz - lp.z[nl - 1]);
       const double slip = 0.5 * ((vx[0].mean - walls[0].velocity_x - line_b) +
                                  (walls[1].velocity_x - vx[nl - 1].mean - line_t));
+      // D_z* at the local shear rate (Fig. 11): the slope of V_x(z) over the central half of
+      // the gap, in units of the apparent rate.
+      std::vector<double> zc, vc, ec;
+      for (std::size_t k = 0; k < nl; ++k)
+        if (std::abs(lp.z[k]) < 0.25 * lz && vx[k].error > 0.0) {
+          zc.push_back(lp.z[k]);
+          vc.push_back(vx[k].mean);
+          ec.push_back(vx[k].error);
+        }
+      const json dz = meas.value("D_star_z", json());
+      if (zc.size() >= 3 && dz.is_object() && std::isfinite(get_num(dz.value("value", json())))) {
+        const obs::LinearFit line = obs::fit_line_weighted(zc, vc, ec);
+        const double rate = line.slope / m.box.shear_rate;
+        const double d = get_num(dz["value"]), de = get_num(dz.value("error", json()));
+        meas["local_shear_rate_star"] = measurement(
+            rate, line.slope_error / m.box.shear_rate,
+            "slope of V_x over |Z*| < 0.25 over the apparent rate (weighted by the layer means' "
+            "block errors)");
+        meas["D_star_z_local"] = measurement(
+            d / rate, std::abs(d / rate) * std::hypot(de / d, line.slope_error / line.slope),
+            "central-tracer D_z / (sigma^2 gamma_dot_local)");
+      } else {
+        meas["local_shear_rate_star"] = measurement(kNaN, kNaN, "too few central layers or no D_z");
+        meas["D_star_z_local"] = measurement(kNaN, kNaN, "too few central layers or no D_z");
+      }
       meas["wall_slip_star"] =
           measurement(slip / dv, 0.5 * std::hypot(vx[0].error, vx[nl - 1].error) / dv,
                       "wall layer's speed relative to its wall beyond the no-slip line, over the "
                       "wall speed difference, mean of both walls");
     } else {
-      meas["wall_T_ratio"] = measurement(kNaN, kNaN, "no walls in this scene");
-      meas["wall_slip_star"] = measurement(kNaN, kNaN, "no walls in this scene");
+      for (const char* k : {"wall_T_ratio", "wall_slip_star", "local_shear_rate_star", "D_star_z_local"})
+        meas[k] = measurement(kNaN, kNaN, "no walls in this scene");
     }
   }
 

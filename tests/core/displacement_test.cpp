@@ -181,6 +181,42 @@ TEST(Displacement, BallisticMotionHasSlopeTwoAndNoDiffusiveWindow) {
   EXPECT_FALSE(f.found);
 }
 
+TEST(Displacement, TaggedSlabAveragesOnlyTheTracersOfEachOrigin) {
+  // Movers at |z| < 0.5 run along y at speed 1; the rest sit still at |z| > 2. Tagging the slab
+  // [-1, 1) at each origin keeps only the movers: MSD_y = t^2 exactly (all particles: t^2 / 2).
+  constexpr std::size_t kN = 40;
+  std::vector<Vec3> x0(kN);
+  for (std::size_t i = 0; i < kN; ++i)
+    x0[i] = Vec3(0.1 * i, 0.0, i % 2 == 0 ? -0.4 + 0.02 * i : (i % 4 == 1 ? 2.5 : -3.0));
+  MsdOptions tagged, all;
+  tagged.max_lag = all.max_lag = 20;
+  tagged.origin_stride = all.origin_stride = 4;
+  tagged.tag_z_lo = -1.0;
+  tagged.tag_z_hi = 1.0;
+  MsdObserver a(tagged), b(all);
+  const double h = 0.1;
+  for (int s = 0; s < 120; ++s) {
+    std::vector<Vec3> xu = x0;
+    for (std::size_t i = 0; i < kN; i += 2) xu[i][1] += s * h;
+    const ParticleState st = wrapped_state(xu, s * h, small_box());
+    a.add(st);
+    b.add(st);
+  }
+  const MsdCurve ca = a.curve(), cb = b.curve();
+  for (std::size_t l = 0; l < ca.lag_time.size(); ++l) {
+    const double t = ca.lag_time[l];
+    EXPECT_NEAR(ca.msd[1][l].mean, t * t, 1e-9 * (1.0 + t * t));
+    EXPECT_NEAR(cb.msd[1][l].mean, 0.5 * t * t, 1e-9 * (1.0 + t * t));
+    EXPECT_NEAR(ca.msd[2][l].mean, 0.0, 1e-12);
+  }
+  // A slab nobody is in: no origins at all, not NaN averages.
+  tagged.tag_z_lo = 1.0;
+  tagged.tag_z_hi = 2.0;
+  MsdObserver empty(tagged);
+  for (int s = 0; s < 40; ++s) empty.add(wrapped_state(x0, s * h, small_box()));
+  EXPECT_EQ(empty.curve().origins[0], 0.0);
+}
+
 TEST(Displacement, NonAffineAndTaylorFlowDisplacement) {
   // x_u advances with the affine flow gamma * z_u (z_u piecewise linear between samples, so the
   // trapezoid integral is exact) plus its own random walk D_x; z_u is a random walk D_z.

@@ -150,13 +150,13 @@ void MsdObserver::add(const ParticleState& state) {
   t_prev_ = t;
 
   const std::size_t q = components();
-  const double inv_n = 1.0 / static_cast<double>(n);
   for (Origin& o : active_) {
     const std::size_t lag = index_ - o.start;  // >= 1
     const double tau = static_cast<double>(lag) * interval_;
     double* out = &o.sums[(lag - 1) * q];
     std::fill(out, out + q, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
+    const double inv_n = 1.0 / static_cast<double>(o.tagged.size());
+    for (const std::uint32_t i : o.tagged) {
       const Vec3 d = x_now_[i] - o.x0[i];
       out[0] += d[0] * d[0];
       out[1] += d[1] * d[1];
@@ -182,7 +182,11 @@ void MsdObserver::add(const ParticleState& state) {
     o.x0 = x_now_;
     o.iz0 = integral_z_;
     o.sums.assign(options_.max_lag * q, 0.0);
-    active_.push_back(std::move(o));
+    for (std::size_t i = 0; i < n; ++i) {
+      const double z = state.x[i][kGradient];
+      if (z >= options_.tag_z_lo && z < options_.tag_z_hi) o.tagged.push_back(static_cast<std::uint32_t>(i));
+    }
+    if (!o.tagged.empty()) active_.push_back(std::move(o));
   }
   ++index_;
 }

@@ -8,6 +8,8 @@
 /// Units: those of the state (reduced: t* = gamma_dot t, lengths in sigma, so the fitted D is
 /// D* = D / (sigma^2 gamma_dot)).
 #include <array>
+#include <cstdint>
+#include <limits>
 #include <cstddef>
 #include <deque>
 #include <optional>
@@ -83,6 +85,11 @@ struct MsdOptions {
   std::size_t block_count = 20;           ///< minimum blocks of completed origins for errors
   std::optional<double> shear_rate;       ///< gamma_dot for the non-affine terms; default box value
   std::vector<double> self_scattering_k;  ///< k_z values for F_s(k_z, t) (may be empty)
+  /// Tracers: at each time origin only the particles whose z (folded into the box) lies in
+  /// [tag_z_lo, tag_z_hi) enter that origin's averages, e.g. the central slab of a bounded gap
+  /// (seed Sec. IV A: -0.1 < Z* < 0.1). The default tags everything.
+  double tag_z_lo = -std::numeric_limits<double>::infinity();
+  double tag_z_hi = std::numeric_limits<double>::infinity();
   bool production_only = true;
   double interval_tolerance = 1e-6;  ///< relative tolerance on equal sample spacing
 };
@@ -126,6 +133,7 @@ class MsdObserver : public Observer {
     std::vector<Vec3> x0;      ///< unwrapped positions
     std::vector<double> iz0;   ///< running integral of z_u at the origin
     std::vector<double> sums;  ///< [lag-1][component], particle means
+    std::vector<std::uint32_t> tagged;  ///< particles of this origin (all when not tagging)
     std::size_t filled = 0;    ///< lags done
   };
   [[nodiscard]] std::size_t components() const;
