@@ -615,6 +615,19 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
                  "1e-10 max(1, t) time units: inelastic collapse; regularise with collision.tc "
                  "(TC model)\n",
                  static_cast<long long>(cf.rapid - c0.rapid));
+  {
+    // The TC window must stay below the flow's mean free time: a collision inside it is elastic,
+    // so when most are, a sheared bed cannot cool and heats without bound (e.g. tc = 5 ms in
+    // the Fig. 20 bed: the rms speed grew linearly to 250 sigma gamma_dot by t* = 2).
+    const auto all = (cf.collisions + cf.wall_collisions) - (c0.collisions + c0.wall_collisions);
+    const auto reg = cf.regularised - c0.regularised;
+    if (all > 1000 && 2 * reg > all)
+      std::fprintf(stderr,
+                   "[granular] warning: %lld of %lld collisions fell inside the TC window "
+                   "(collision.tc) and were elastic: tc exceeds the flow's mean free time, so the "
+                   "grains cannot cool; shorten collision.tc\n",
+                   static_cast<long long>(reg), static_cast<long long>(all));
+  }
   j["time_star"] = final_state.time;
   j["production_time_star"] = std::max(0.0, final_state.time - t_eq);
   j["samples"] = series("T").size();
