@@ -94,8 +94,43 @@ def bounded_profiles(bounded, save):
         ax.set_xlabel("z / L_z (walls at -1/2 and +1/2)")
         ax.set_ylabel(name)
         ax.legend(fontsize=6)
-    fig.suptitle("Fig. 10: bounded shear between rough walls: wall slip, hottest at the walls")
+    fig.suptitle("Figs. 10-12: layer profiles between rough walls (wall slip, hottest at the walls)")
     save(fig, "fig10_bounded_profiles.png")
+
+
+def bounded_structure(bounded, save):
+    """Figs. 10-13: layering between the walls (centre density, S(k_z)) and Q6 sqrt(N_b)(t)."""
+    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("structure_factor")]
+    if not runs:
+        return
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    for n, (key, r) in enumerate(runs):
+        a = r["arrays"]
+        info = r["scene_info"]
+        lab = "phi = %g, e0 = %g" % (info["solid_fraction"], info["e0"])
+        c = a.get("centre_density")
+        if c and c.get("samples"):
+            z = [x / c["lz"] for x in c["z"]]
+            axes[0].plot(z, [v + 1.0 * n for v in c["centre_solid_fraction"]], lw=0.6, label=lab)
+        sf = a["structure_factor"]
+        axes[1].errorbar(sf["k"], sf["S"]["mean"], yerr=sf["S"]["error"], fmt="o-", ms=2, lw=0.6,
+                         label=lab)
+        q = a.get("q6", {})
+        if q.get("t"):
+            axes[2].plot(q["t"], q["q6_sqrt_nb"], lw=0.8, label=lab)
+    axes[0].set_xlabel("z / L_z (walls at -1/2 and +1/2)")
+    axes[0].set_ylabel("centre solid fraction n(z) pi sigma^3/6 (runs offset by 1)")
+    axes[1].set_xlabel("k_z sigma")
+    axes[1].set_ylabel("S(k_z)")
+    axes[1].set_yscale("log")
+    axes[1].axhline(1.0, color="k", lw=0.5)
+    axes[2].set_xlabel("t* (production)")
+    axes[2].set_ylabel("Q6 sqrt(N_b), whole gap")
+    axes[2].set_yscale("log")
+    for ax in axes:
+        ax.legend(fontsize=6)
+    fig.suptitle("Figs. 10-13: layering and bond order between rough walls")
+    save(fig, "fig12_bounded_structure.png")
 
 
 def main(out):
@@ -424,6 +459,7 @@ def main(out):
     save(fig, "fig7_free_times.png")
 
     bounded_profiles(bounded, save)
+    bounded_structure(bounded, save)
     print("make_figures: wrote", ", ".join(made))
     return 0
 

@@ -83,6 +83,46 @@ std::vector<T> thin(const std::vector<T>& v, std::size_t max_points) {
 
 }  // namespace
 
+namespace {
+/// Histogram of the grains' centre heights over the production samples, as a solid fraction
+/// n(z) pi sigma^3 / 6 (n the centre number density). Unlike the sliced-volume profile it keeps
+/// the spikes of layers much thinner than a grain (Fig. 12).
+class CentreDensityObserver : public core::Observer {
+ public:
+  CentreDensityObserver(double lz, double area, double width)
+      : lz_(lz), area_(area), bins_(static_cast<std::size_t>(std::ceil(lz / width))),
+        counts_(bins_, 0) {}
+  void on_sample(const core::Sample& s) override {
+    if (!s.production) return;
+    ++samples_;
+    const auto last = static_cast<std::ptrdiff_t>(bins_) - 1;
+    for (const auto& x : s.state.x) {
+      const auto b = static_cast<std::ptrdiff_t>(
+          std::floor((x[core::kGradient] / lz_ + 0.5) * static_cast<double>(bins_)));
+      ++counts_[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(b, 0, last))];
+    }
+  }
+  [[nodiscard]] json result() const {
+    std::vector<double> z(bins_), phi(bins_);
+    const double dz = lz_ / static_cast<double>(bins_);
+    for (std::size_t b = 0; b < bins_; ++b) {
+      z[b] = -0.5 * lz_ + (static_cast<double>(b) + 0.5) * dz;
+      phi[b] = samples_ == 0 ? kNaN
+                             : static_cast<double>(counts_[b]) / static_cast<double>(samples_) /
+                                   (area_ * dz) * M_PI / 6.0;
+    }
+    return {{"z", z}, {"lz", lz_}, {"samples", samples_}, {"centre_solid_fraction", phi}};
+  }
+
+ private:
+  double lz_, area_;
+  std::size_t bins_;
+  std::vector<std::uint64_t> counts_;
+  std::size_t samples_ = 0;
+};
+
+}  // namespace
+
 struct RunAnalysis::Impl {
   core::Scene scene;
   AnalysisSettings settings;
@@ -97,6 +137,7 @@ struct RunAnalysis::Impl {
   std::unique_ptr<obs::MixingObserver> mixing;
   std::unique_ptr<obs::FreeTimeObserver> free_times;
   std::unique_ptr<obs::StructureFactorObserver> structure;
+  std::unique_ptr<CentreDensityObserver> centres;  ///< between walls only
   obs::FreeTimeOptions free_time_options;
 };
 
@@ -110,6 +151,8 @@ constexpr double kTracerSlab = 0.1;
 constexpr double kStructureKMax = 12.0;
 /// The first S(k_z) peak is searched in 4 < k_z sigma < 10.
 constexpr double kPeakKLo = 4.0, kPeakKHi = 10.0;
+/// Bins of the centre-density profile between walls [sigma].
+constexpr double kCentreBin = 0.05;
 }  // namespace
 
 RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
@@ -169,14 +212,20 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
   obs::StructureFactorOptions sf;
   sf.m_max = static_cast<std::size_t>(std::ceil(kStructureKMax * lz / (2.0 * M_PI)));
   m.structure = std::make_unique<obs::StructureFactorObserver>(sf);
+  if (m.box.bounded)
+    m.centres = std::make_unique<CentreDensityObserver>(
+        lz, m.box.length[0] * m.box.length[1], kCentreBin);
 }
 
 RunAnalysis::~RunAnalysis() = default;
 
 std::vector<core::Observer*> RunAnalysis::observers() {
   Impl& m = *impl_;
-  return {m.profiles.get(), m.pdfs.get(),        m.bonds.get(),    m.msd.get(),
-          m.mixing.get(),   m.free_times.get(), m.structure.get()};
+  std::vector<core::Observer*> out = {m.profiles.get(), m.pdfs.get(),       m.bonds.get(),
+                                      m.msd.get(),      m.mixing.get(),     m.free_times.get(),
+                                      m.structure.get()};
+  if (m.centres) out.push_back(m.centres.get());
+  return out;
 }
 
 json RunAnalysis::record(const std::string& summary_json) const {
@@ -326,6 +375,7 @@ json RunAnalysis::record(const std::string& summary_json) const {
       meas["S_kz_peak"] = measurement(kNaN, kNaN, "no production samples or no mode in range");
     }
     arrays["structure_factor"] = {{"k", sf.k}, {"S", estimates(sf.s)}, {"samples", sf.samples}};
+    if (m.centres) arrays["centre_density"] = m.centres->result();
   }
 
   // ---- mixing ----

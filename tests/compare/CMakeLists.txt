@@ -49,3 +49,5 @@ set_tests_properties(cli_resume_refuses_contradictions PROPERTIES LABELS unit)
 add_test(NAME cli_progress_lines
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_progress_test.sh $<TARGET_FILE:granular> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_progress_lines PROPERTIES LABELS unit)
+granular_add_test(bounded_analysis_test SOURCES bounded_analysis_test.cpp
+  LIBS granular_compare nlohmann_json::nlohmann_json LABELS regression)

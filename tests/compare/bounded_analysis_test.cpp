@@ -1,0 +1,95 @@
+// Tier T1 (regression, ~5 s): the validation analysis of a run between walls (compare/
+// validation/run_analysis): the centre-density profile holds every grain, S(k_z), Q6 per third
+// of the gap and the central-tracer D_z are measured; an unbounded run has none of the
+// wall-only observables. The start is the random dense packing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "compare/run_driver.hpp"
+#include "compare/validation/run_analysis.hpp"
+#include "sim/core/constants.hpp"
+#include "tests/support/scene_builders.hpp"
+
+namespace granular::compare::validation {
+namespace {
+
+using json = nlohmann::json;
+
+core::Scene sheared_between_walls(double phi) {
+  core::Scene s = test::periodic_gas(1500, phi, 0.9, 11);
+  core::Walls w;
+  w.diameter = w.spacing = 1e-3;
+  w.jitter_xy = w.jitter_z = 0.2e-3;
+  w.top_velocity = 0.02;  // 20 sigma/s over a gap of ~16 sigma: gamma_dot ~ 2.5 1/s
+  w.bottom_velocity = -0.02;
+  w.gap = 16e-3;
+  s.boundary = w;
+  s.initial.placement = core::Placement::kRandomDense;
+  s.initial.velocity = core::VelocityInit::kPaperShear;
+  const double tu = 1.0 / s.shear_rate();
+  s.run.equilibration = 5.0 * tu;
+  s.run.duration = 20.0 * tu;
+  s.output.sample_interval = 0.25 * tu;
+  core::validate(s);
+  return s;
+}
+
+json analyse(const core::Scene& s) {
+  RunAnalysis analysis(s);
+  RunOptions o;
+  o.quiet = true;
+  o.observers = analysis.observers();
+  const RunResult r = run_scene(s, o);
+  return analysis.record(r.summary_json);
+}
+
+double value(const json& rec, const std::string& name) {
+  const json& v = rec.at("measurements").at(name).at("value");
+  return v.is_number() ? v.get<double>() : NAN;
+}
+
+TEST(BoundedAnalysis, CentreDensityHoldsEveryGrainAndTheWallObservablesAreMeasured) {
+  const core::Scene s = sheared_between_walls(0.45);
+  const json rec = analyse(s);
+  const json& c = rec.at("arrays").at("centre_density");
+  const auto phi = c.at("centre_solid_fraction").get<std::vector<double>>();
+  const auto z = c.at("z").get<std::vector<double>>();
+  ASSERT_GT(c.at("samples").get<int>(), 10);
+  const json& box = rec.at("scene_info").at("box");
+  const double area = box[0].get<double>() * box[1].get<double>();
+  const double dz = z[1] - z[0];
+  double grains = 0.0;
+  for (double p : phi) grains += p * area * dz * 6.0 / core::kPi;
+  EXPECT_NEAR(grains, 1500.0, 1e-9 * 1500.0);  // every centre lies in the gap at every sample
+  // No grain centre closer to a backstop than sigma/2 (the bins there stay empty).
+  for (std::size_t b = 0; b < z.size(); ++b) {
+    if (std::abs(z[b]) > 0.5 * c.at("lz").get<double>() - 0.45) {
+      EXPECT_EQ(phi[b], 0.0) << z[b];
+    }
+  }
+  for (const char* k : {"S_kz_peak", "Q6_bottom", "Q6_centre", "Q6_top", "Q6_sqrtNb_centre",
+                        "D_star_z", "local_shear_rate_star", "D_star_z_local"})
+    EXPECT_TRUE(std::isfinite(value(rec, k))) << k;
+  EXPECT_NE(rec["measurements"]["D_star_z"]["note"].get<std::string>().find("central tracers"),
+            std::string::npos);
+  // A fluid at phi = 0.45: Q6 of each third far below a crystal's (FCC 0.5745).
+  for (const char* k : {"Q6_bottom", "Q6_centre", "Q6_top"}) EXPECT_LT(value(rec, k), 0.2) << k;
+}
+
+TEST(BoundedAnalysis, UnboundedRunHasNoWallObservables) {
+  core::Scene s = test::sheared_gas(500, 0.3, 3);
+  s.run.duration = 10.0 / s.shear_rate();
+  s.output.sample_interval = 0.5 / s.shear_rate();
+  core::validate(s);
+  const json rec = analyse(s);
+  EXPECT_FALSE(rec.at("arrays").contains("centre_density"));
+  EXPECT_TRUE(std::isfinite(value(rec, "S_kz_peak")));
+  for (const char* k : {"Q6_centre", "D_star_z_local", "wall_slip_star"})
+    EXPECT_TRUE(std::isnan(value(rec, k))) << k;
+}
+
+}  // namespace
+}  // namespace granular::compare::validation
