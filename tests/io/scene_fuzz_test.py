@@ -100,7 +100,18 @@ def main():
         with open(path, "w") as f:
             f.write("\n".join(mutated))
         args = [binary, "run", path, "--quiet"]
-        for k, v in SHRINK[engine].items():
+        shrink = dict(SHRINK[engine])
+        gap = [v for _, k, v in scene_entries(os.path.join(scene_dir, name))[1] if k == "boundary.gap"]
+        if engine == "walls" and gap:
+            # A scene that gives the gap directly: the same 25 sigma, in the diameter's unit, and
+            # fewer grains (the shipped one of these is the dense bed under gravity of Fig. 20).
+            d = [v for _, k, v in scene_entries(os.path.join(scene_dir, name))[1]
+                 if k == "particles.diameter"][0]
+            number, unit = d.strip('"').split()
+            del shrink["boundary.sigma_star"]
+            shrink["boundary.gap"] = '"%g %s"' % (25.0 * float(number), unit)
+            shrink["particles.count"] = "1500"
+        for k, v in shrink.items():
             if k != key:
                 args += ["--set", "%s=%s" % (k, v)]
         label = "%s: %s = %s (was %s)" % (name, key, new, value)
