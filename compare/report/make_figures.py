@@ -162,6 +162,12 @@ def main(out):
         plt.close(fig)
         made.append(name)
 
+    if not runs:  # a bounded suite alone: no Sec. III figures of theory curves without runs
+        bounded_profiles(bounded, save)
+        bounded_structure(bounded, save)
+        print("make_figures: wrote", ", ".join(made))
+        return 0
+
     def by_series(filter_fn=lambda r: True):
         groups = {}
         for key, r in runs.items():

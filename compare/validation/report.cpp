@@ -158,9 +158,13 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
   const std::time_t now = std::time(nullptr);
   char date[64];
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
+  const bool bounded_suite = opt.suite == "bounded";
   md << "# Validation report: " << opt.suite << " suite\n\n"
-     << "Reproduction of Sec. III of Zamankhan et al., \"Fine structures in sheared granular flows\", "
-        "PRE 66, 021303 (2002): unbounded simple shear (Lees-Edwards), event-driven hard spheres.\n\n"
+     << (bounded_suite ? "Reproduction of Sec. IV A of " : "Reproduction of Sec. III of ")
+     << "Zamankhan et al., \"Fine structures in sheared granular flows\", PRE 66, 021303 (2002): "
+     << (bounded_suite ? "shear between two rough walls of wall particles"
+                       : "unbounded simple shear (Lees-Edwards)")
+     << ", event-driven hard spheres.\n\n"
      << "- generated: " << date << ", code version `" << opt.code_version << "`\n"
      << "- command: `" << opt.command_line << "`\n"
      << "- result: **" << pass << " PASS, " << known << " KNOWN (documented disagreements), " << fail
@@ -258,6 +262,9 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
       {"fig5b_msd.png", "Fig. 5b / 6a: mean-square displacement along z"},
       {"fig5c_diffusion.png", "Fig. 5c / 6b: D_z* against phi over kinetic theory"},
       {"fig7_free_times.png", "Fig. 7: free-time PDFs and mean free time against phi"},
+      {"fig10_bounded_profiles.png", "Figs. 10-12: layer profiles across the gap between rough walls"},
+      {"fig12_bounded_structure.png",
+       "Figs. 10-13: layering between the walls (centre density, S(k_z)) and Q6 sqrt(N_b)(t)"},
   };
   int figs = 0;
   for (const auto& [file, caption] : kFigures) {
