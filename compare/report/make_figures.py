@@ -98,6 +98,28 @@ def bounded_profiles(bounded, save):
     save(fig, "fig10_bounded_profiles.png")
 
 
+def bounded_light_profiles(bounded, save):
+    """Fig. 10 c: light-particle fraction across the gap against the drift-diffusion Eq. 25."""
+    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("mixing_theory")]
+    if not runs:
+        return
+    fig, ax = plt.subplots(1, 1, figsize=(6, 4.2))
+    for key, r in runs:
+        a = r["arrays"]["mixing_theory"]
+        z = [x / a["lz"] for x in a["z"]]
+        info = r["scene_info"]
+        for n, t in enumerate(a["times"]):
+            c = "C%d" % n
+            ax.plot(z, t["measured"], "o", ms=3, color=c,
+                    label="simulation t* = %g (phi = %g)" % (t["t"], info["solid_fraction"]))
+            ax.plot(z, t["theory"], "-", lw=1, color=c, label="Eq. 25, rms diff. %.3f" % t["rms"])
+    ax.set_xlabel("z / L_z (walls at -1/2 and +1/2)")
+    ax.set_ylabel("light-particle fraction")
+    ax.set_title("Fig. 10 c: light grains (upper half at t = 0) against Eq. 25")
+    ax.legend(fontsize=6)
+    save(fig, "fig10c_light_profiles.png")
+
+
 def bounded_structure(bounded, save):
     """Figs. 10-13: layering between the walls (centre density, S(k_z)) and Q6 sqrt(N_b)(t)."""
     runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("structure_factor")]
@@ -164,6 +186,7 @@ def main(out):
 
     if not runs:  # a bounded suite alone: no Sec. III figures of theory curves without runs
         bounded_profiles(bounded, save)
+        bounded_light_profiles(bounded, save)
         bounded_structure(bounded, save)
         print("make_figures: wrote", ", ".join(made))
         return 0
@@ -465,6 +488,7 @@ def main(out):
     save(fig, "fig7_free_times.png")
 
     bounded_profiles(bounded, save)
+    bounded_light_profiles(bounded, save)
     bounded_structure(bounded, save)
     print("make_figures: wrote", ", ".join(made))
     return 0

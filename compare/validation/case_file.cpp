@@ -214,6 +214,7 @@ const std::vector<std::string>& observable_names() {
       "Q6_bottom", "Q6_centre", "Q6_top", "Q6_sqrtNb_bottom", "Q6_sqrtNb_centre",
       "Q6_sqrtNb_top",
       "S_kz_peak",  // the largest S(k_z) for 4 < k_z sigma < 10 (layering: Figs. 12-13)
+      "mixing_profile_rms",  // light-fraction profiles against Eq. 25 at t* ~ 24, 33 (Fig. 10)
   };
   return kNames;
 }

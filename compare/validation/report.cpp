@@ -263,6 +263,7 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
       {"fig5c_diffusion.png", "Fig. 5c / 6b: D_z* against phi over kinetic theory"},
       {"fig7_free_times.png", "Fig. 7: free-time PDFs and mean free time against phi"},
       {"fig10_bounded_profiles.png", "Figs. 10-12: layer profiles across the gap between rough walls"},
+      {"fig10c_light_profiles.png", "Fig. 10 c: light-particle fraction against the drift-diffusion Eq. 25"},
       {"fig12_bounded_structure.png",
        "Figs. 10-13: layering between the walls (centre density, S(k_z)) and Q6 sqrt(N_b)(t)"},
   };

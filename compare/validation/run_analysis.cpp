@@ -15,6 +15,9 @@
 #include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
 #include "sim/core/walls.hpp"
+#include "theory/diffusion.hpp"
+#include "theory/drift_diffusion.hpp"
+#include "theory/radial_distribution.hpp"
 #include "compare/validation/json_number.hpp"
 
 namespace granular::compare::validation {
@@ -204,7 +207,7 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
 
   obs::MixingOptions mx;
   mx.grid = obs::LayerGrid::from_box(m.box, settings.mixing_layers);
-  mx.geometry = obs::MixingGeometry::kPeriodic;
+  mx.geometry = m.box.bounded ? obs::MixingGeometry::kNoFluxWalls : obs::MixingGeometry::kPeriodic;
   m.mixing = std::make_unique<obs::MixingObserver>(mx);
 
   m.free_times = std::make_unique<obs::FreeTimeObserver>(m.free_time_options);
@@ -227,6 +230,115 @@ std::vector<core::Observer*> RunAnalysis::observers() {
   if (m.centres) out.push_back(m.centres.get());
   return out;
 }
+
+namespace {
+
+/// Linear interpolation of layer values (clamped beyond the first and last centre).
+double interpolate(const std::vector<double>& zc, const std::vector<double>& v, double z) {
+  if (z <= zc.front()) return v.front();
+  if (z >= zc.back()) return v.back();
+  const auto it = std::upper_bound(zc.begin(), zc.end(), z);
+  const std::size_t k = static_cast<std::size_t>(it - zc.begin());
+  const double w = (z - zc[k - 1]) / (zc[k] - zc[k - 1]);
+  return (1.0 - w) * v[k - 1] + w * v[k];
+}
+
+}  // namespace
+
+namespace {
+
+/// Between walls: the light grains (species 0, the upper half at t = 0) spread by Eq. 25 with
+/// no-flux walls at the grains' backstop contacts, thermal diffusion D_T = D and no stress drift,
+/// on the production profiles: phi(z) and T*(z) of the layers, D*(z) the seed's lateral Enskog
+/// value at the local phi, T_z* and e0 (CS g0). The light fraction (light over all grains, both
+/// under Eq. 25) is compared with the measured one at the mixing samples nearest t* = 24 and 33
+/// (the paper's Fig. 10 c).
+json light_profiles_against_eq25(const core::Scene& scene, const core::Box& box,
+                                 const obs::LayerProfile& lp, const obs::MixingSeries& ms,
+                                 json& meas) {
+  const std::size_t nl = lp.z.size();
+  if (lp.samples == 0 || nl < 4 || ms.t.empty()) {
+    meas["mixing_profile_rms"] = measurement(kNaN, kNaN, "no production profile or mixing samples");
+    return {};
+  }
+  double e0 = 1.0;
+  if (const auto* c = std::get_if<core::ConstantRestitution>(&scene.restitution)) e0 = c->e;
+  if (const auto* iv = std::get_if<core::ImpactVelocityRestitution>(&scene.restitution)) e0 = iv->e0;
+  const theory::RadialDistribution cs{};
+  std::vector<double> zc(lp.z), phi(nl), temp(nl), diff(nl);
+  for (std::size_t k = 0; k < nl; ++k) {
+    phi[k] = lp.solid_fraction[k].mean;
+    temp[k] = lp.temperature_mean[k].mean;
+    diff[k] = theory::self_diffusion_lateral_seed(phi[k], e0, theory::g0(cs, phi[k]),
+                                                  lp.temperature[2][k].mean);
+  }
+  const double lz = box.length[core::kGradient];
+  const auto walls = core::make_walls(scene);
+  theory::DriftDiffusionProblem pb;
+  pb.z_min = walls.front().backstop_contact_z();
+  pb.z_max = walls.back().backstop_contact_z();
+  pb.cells = 240;
+  pb.profiles.temperature = [&](double z) { return interpolate(zc, temp, z); };
+  pb.profiles.diffusion = [&](double z) { return interpolate(zc, diff, z); };
+  auto number_density = [&](double z) { return interpolate(zc, phi, z) * 6.0 / M_PI; };
+  pb.initial_density = [&](double z) { return z > 0.0 ? number_density(z) : 0.0; };
+  // The mixing samples nearest the paper's t* = 24 and 33.
+  std::vector<std::size_t> picks;
+  for (double target : {24.0, 33.0}) {
+    std::size_t best = 0;
+    for (std::size_t j = 1; j < ms.t.size(); ++j)
+      if (std::abs(ms.t[j] - target) < std::abs(ms.t[best] - target)) best = j;
+    if (std::abs(ms.t[best] - target) < 2.0 && ms.t[best] > 0.0) picks.push_back(best);
+  }
+  if (picks.empty()) {
+    meas["mixing_profile_rms"] = measurement(kNaN, kNaN, "the run has no mixing samples near t* = 24, 33");
+    return {};
+  }
+  for (std::size_t j : picks) pb.output_times.push_back(ms.t[j]);
+  const theory::DriftDiffusionSolution sol = theory::solve_drift_diffusion(pb);
+  // All grains under the same equation: the light fraction is light over all, so that the
+  // model's own steady density (~ 1/T) and the measured phi(z) need not agree.
+  theory::DriftDiffusionProblem all = pb;
+  all.initial_density = number_density;
+  const theory::DriftDiffusionSolution total = theory::solve_drift_diffusion(all);
+  double worst = 0.0, noise = 0.0;
+  json times = json::array();
+  const double area = box.length[0] * box.length[1];
+  for (std::size_t q = 0; q < picks.size(); ++q) {
+    const auto& measured = ms.fraction[picks[q]];
+    std::vector<double> theory_fraction(ms.z.size(), kNaN);
+    double sum2 = 0.0, noise2 = 0.0;
+    std::size_t count = 0;
+    for (std::size_t l = 0; l < ms.z.size(); ++l) {
+      const double z = ms.z[l];
+      if (z < pb.z_min || z > pb.z_max || !std::isfinite(measured[l])) continue;
+      theory_fraction[l] =
+          interpolate(sol.z, sol.density[q], z) / interpolate(total.z, total.density[q], z);
+      sum2 += std::pow(measured[l] - theory_fraction[l], 2);
+      // Binomial scatter of a layer's measured fraction about the mean (grains per layer from
+      // the local density).
+      const double grains =
+          std::max(1.0, number_density(z) * area * lz / static_cast<double>(ms.z.size()));
+      noise2 += theory_fraction[l] * (1.0 - theory_fraction[l]) / grains;
+      ++count;
+    }
+    const double rms = std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(count, 1)));
+    const double noise_rms = std::sqrt(noise2 / static_cast<double>(std::max<std::size_t>(count, 1)));
+    if (rms > worst) {
+      worst = rms;
+      noise = noise_rms;
+    }
+    times.push_back({{"t", ms.t[picks[q]]}, {"measured", measured}, {"theory", theory_fraction},
+                     {"rms", rms}, {"binomial_rms", noise_rms}});
+  }
+  meas["mixing_profile_rms"] = measurement(
+      worst, noise,
+      "largest rms difference of the light fraction (measured - Eq. 25) over the layers at t* ~ 24 "
+      "and 33; the error is the rms binomial scatter of the layer fractions");
+  return {{"z", ms.z}, {"lz", lz}, {"times", times}, {"z_min", pb.z_min}, {"z_max", pb.z_max}};
+}
+
+}  // namespace
 
 json RunAnalysis::record(const std::string& summary_json) const {
   const Impl& m = *impl_;
@@ -391,8 +503,9 @@ json RunAnalysis::record(const std::string& summary_json) const {
     const double noise = 1.0 / std::sqrt(2.0 * static_cast<double>(m.scene.particles.count));
     json fit_json = json::object();
     try {
-      const obs::MixingDecayFit f = obs::fit_mixing_decay_auto(t, a1, lz, 1.0,
-                                                               obs::MixingGeometry::kPeriodic, noise);
+      const obs::MixingDecayFit f = obs::fit_mixing_decay_auto(
+          t, a1, lz, 1.0,
+          m.box.bounded ? obs::MixingGeometry::kNoFluxWalls : obs::MixingGeometry::kPeriodic, noise);
       // Error of a single mixing event. The fluctuation of A1 (s.d. `noise`) relaxes with the
       // rate of the mode itself, so over a window of a few 1/lambda it is nearly one realisation:
       // the fit's error, which treats the points as independent, is far too small. Estimate
@@ -503,6 +616,20 @@ json RunAnalysis::record(const std::string& summary_json) const {
       for (const char* k : {"wall_T_ratio", "wall_slip_star", "local_shear_rate_star", "D_star_z_local"})
         meas[k] = measurement(kNaN, kNaN, "no walls in this scene");
     }
+  }
+
+  // ---- light-particle profiles against the drift-diffusion equation (Eq. 25, Fig. 10) ----
+  if (m.box.bounded) {
+    json mix_theory = json::object();
+    try {
+      mix_theory = light_profiles_against_eq25(m.scene, m.box, m.profiles->result(),
+                                               m.mixing->series(), meas);
+    } catch (const std::exception& e) {
+      meas["mixing_profile_rms"] = measurement(kNaN, kNaN, std::string("Eq. 25 comparison failed: ") + e.what());
+    }
+    if (!mix_theory.empty()) arrays["mixing_theory"] = mix_theory;
+  } else {
+    meas["mixing_profile_rms"] = measurement(kNaN, kNaN, "no walls in this scene");
   }
 
   // ---- velocity / spin PDFs ----

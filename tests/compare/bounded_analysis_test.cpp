@@ -71,7 +71,7 @@ TEST(BoundedAnalysis, CentreDensityHoldsEveryGrainAndTheWallObservablesAreMeasur
     }
   }
   for (const char* k : {"S_kz_peak", "Q6_bottom", "Q6_centre", "Q6_top", "Q6_sqrtNb_centre",
-                        "D_star_z", "local_shear_rate_star", "D_star_z_local"})
+                        "D_star_z", "local_shear_rate_star", "D_star_z_local", "mixing_profile_rms"})
     EXPECT_TRUE(std::isfinite(value(rec, k))) << k;
   EXPECT_NE(rec["measurements"]["D_star_z"]["note"].get<std::string>().find("central tracers"),
             std::string::npos);
@@ -87,7 +87,7 @@ TEST(BoundedAnalysis, UnboundedRunHasNoWallObservables) {
   const json rec = analyse(s);
   EXPECT_FALSE(rec.at("arrays").contains("centre_density"));
   EXPECT_TRUE(std::isfinite(value(rec, "S_kz_peak")));
-  for (const char* k : {"Q6_centre", "D_star_z_local", "wall_slip_star"})
+  for (const char* k : {"Q6_centre", "D_star_z_local", "wall_slip_star", "mixing_profile_rms"})
     EXPECT_TRUE(std::isnan(value(rec, k))) << k;
 }
 
