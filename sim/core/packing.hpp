@@ -35,7 +35,7 @@ struct PackingRegion {
 
 struct DensePackingOptions {
   double inflation = 2e-3;           ///< eps: contact distances grown by eps in the quench
-  std::int64_t max_steps = 400000;   ///< FIRE steps before the quench gives up
+  std::int64_t max_steps = 100000;   ///< FIRE steps before the quench gives up (phi = 0.63: ~1e4)
 };
 
 struct DensePackingReport {
