@@ -81,7 +81,7 @@ def bounded_profiles(bounded, save):
         lz = p["lz"]
         z = [x / lz for x in p["z"]]
         info = r["scene_info"]
-        lab = "phi = %g, e0 = %g" % (info["solid_fraction"], info["e0"])
+        lab = "phi = %g, e0 = %g, N = %d" % (info["solid_fraction"], info["e0"], info["n_particles"])
         axes[0].errorbar(z, p["solid_fraction"]["mean"], yerr=p["solid_fraction"]["error"],
                          fmt="o-", ms=3, lw=0.8, label=lab)
         axes[1].errorbar(z, [v / lz for v in p["velocity_x"]["mean"]],
@@ -129,7 +129,7 @@ def bounded_structure(bounded, save):
     for n, (key, r) in enumerate(runs):
         a = r["arrays"]
         info = r["scene_info"]
-        lab = "phi = %g, e0 = %g" % (info["solid_fraction"], info["e0"])
+        lab = "phi = %g, e0 = %g, N = %d" % (info["solid_fraction"], info["e0"], info["n_particles"])
         c = a.get("centre_density")
         if c and c.get("samples"):
             z = [x / c["lz"] for x in c["z"]]
