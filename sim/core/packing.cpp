@@ -18,12 +18,7 @@ namespace {
 class CellList {
  public:
   CellList(const Vec3& L, double width, bool periodic_z) : L_(L), periodic_z_(periodic_z) {
-    for (int d = 0; d < 3; ++d) {
-      n_[d] = std::max(1, static_cast<int>(std::floor(L[d] / width)));
-      if ((d < 2 || periodic_z) && n_[d] < 3)
-        throw SimulationError("the box is too small for the packing's cell list (edge " +
-                              std::to_string(L[d]) + " sigma, need >= 3 contact distances)");
-    }
+    for (int d = 0; d < 3; ++d) n_[d] = std::max(1, static_cast<int>(std::floor(L[d] / width)));
     start_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2] + 1, 0);
   }
 
@@ -47,25 +42,35 @@ class CellList {
           static_cast<std::int32_t>(i);
   }
 
-  /// Calls f(j) for every sphere in the 27 cells around p (each cell once).
+  /// Calls f(j) for every sphere in the cells around p: the 27 neighbours, each cell once (an
+  /// axis of fewer than 3 cells contributes each of its cells once).
   template <class F>
   void for_neighbours(const Vec3& p, F&& f) const {
-    const int c0 = index(p, 0), c1 = index(p, 1), c2 = index(p, 2);
-    for (int dz = -1; dz <= 1; ++dz) {
-      int z = c2 + dz;
-      if (periodic_z_) {
-        z = (z + n_[2]) % n_[2];
-      } else if (z < 0 || z >= n_[2]) {
-        continue;
+    std::array<std::array<int, 3>, 3> near{};
+    std::array<int, 3> count{};
+    for (int d = 0; d < 3; ++d) {
+      const int c = index(p, d);
+      const bool periodic = d < 2 || periodic_z_;
+      count[d] = 0;
+      if (periodic && n_[d] < 3) {
+        for (int k = 0; k < n_[d]; ++k) near[d][count[d]++] = k;
+      } else {
+        for (int k = c - 1; k <= c + 1; ++k) {
+          if (periodic) {
+            near[d][count[d]++] = (k + n_[d]) % n_[d];
+          } else if (k >= 0 && k < n_[d]) {
+            near[d][count[d]++] = k;
+          }
+        }
       }
-      if (periodic_z_ && n_[2] < 3 && dz != 0) continue;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int c = flat((c0 + dx + n_[0]) % n_[0], (c1 + dy + n_[1]) % n_[1], z);
-          for (auto k = start_[static_cast<std::size_t>(c)]; k < start_[static_cast<std::size_t>(c) + 1]; ++k)
+    }
+    for (int a = 0; a < count[2]; ++a)
+      for (int b = 0; b < count[1]; ++b)
+        for (int e = 0; e < count[0]; ++e) {
+          const auto c = static_cast<std::size_t>(flat(near[0][e], near[1][b], near[2][a]));
+          for (auto k = start_[c]; k < start_[c + 1]; ++k)
             f(static_cast<std::size_t>(members_[static_cast<std::size_t>(k)]));
         }
-    }
   }
 
  private:

@@ -60,6 +60,16 @@ TEST(RandomSequentialAddition, PlacesWithoutOverlapAndIsSeeded) {
   EXPECT_GE(min_pair_distance(x, L, true), 1.0);
 }
 
+TEST(RandomSequentialAddition, FillsASlabThinnerThanThreeCells) {
+  // Between walls a narrow gap leaves a slab under 2 sigma for the centres (periodic in the
+  // placement): fewer than 3 cells along z, each visited once.
+  const Vec3 L(10.0, 10.0, 1.8);
+  std::mt19937_64 rng(8);
+  const auto x = random_sequential_positions(40, L, rng);
+  ASSERT_EQ(x.size(), 40u);
+  EXPECT_GE(min_pair_distance(x, L, true), 1.0);
+}
+
 TEST(RandomSequentialAddition, JamsWithAClearError) {
   const Vec3 L = cube_for(500, 0.45);
   std::mt19937_64 rng(1);
@@ -131,6 +141,17 @@ TEST(RandomDensePacking, BetweenRoughWallsClearsGrainsWallParticlesAndBackstops)
   }
   EXPECT_GE(clear, 1e-3 - 1e-12);
   EXPECT_DOUBLE_EQ(clear, rep.min_wall_clearance);
+}
+
+TEST(RandomDensePacking, SmallPeriodicBoxWithTwoCellsPerAxis) {
+  // Edges of 2.5 sigma: two cells per axis, so a neighbour cell is also the cell on the other
+  // side; every pair must still be seen exactly once per image.
+  const Vec3 L(2.5, 2.5, 2.5);
+  std::mt19937_64 rng(6);
+  DensePackingReport rep;
+  const auto x = random_dense_positions(12, {L, nullptr}, rng, {}, &rep);
+  EXPECT_GE(min_pair_distance(x, L, true), 1.001 - 1e-12);  // phi = 0.40
+  EXPECT_DOUBLE_EQ(min_pair_distance(x, L, true), rep.min_distance);
 }
 
 TEST(RandomDensePacking, AboveJammingGivesUpWithAClearError) {
