@@ -612,9 +612,12 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   if (cf.rapid - c0.rapid > 0)  // a warning, shown also with --quiet
     std::fprintf(stderr,
                  "[granular] warning: %lld collisions followed the particle's previous one within "
-                 "1e-10 max(1, t) time units: inelastic collapse; regularise with collision.tc "
-                 "(TC model)\n",
-                 static_cast<long long>(cf.rapid - c0.rapid));
+                 "1e-10 max(1, t) time units: inelastic collapse; %s\n",
+                 static_cast<long long>(cf.rapid - c0.rapid),
+                 scene.collapse.tc > 0.0
+                     ? "inside the TC window they were elastic (collision.tc); near contacts of a "
+                       "dense start also count here"
+                     : "regularise with collision.tc (TC model)");
   {
     // The TC window must stay below the flow's mean free time: a collision inside it is elastic,
     // so when most are, a sheared bed cannot cool and heats without bound (e.g. tc = 5 ms in

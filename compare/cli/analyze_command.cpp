@@ -41,6 +41,7 @@ struct AnalyzeArgs {
   double t_to = std::numeric_limits<double>::infinity();
   double velocity_range = 12.0;
   std::size_t bins = 241;
+  double tracer_slab = -1.0;  ///< msd: tag |Z*| < this at each origin (< 0: 0.1 between walls)
   bool json_out = false;
 };
 
@@ -265,6 +266,17 @@ void analyze(const AnalyzeArgs& a) {
     o.max_lag = a.max_lag > 0 ? a.max_lag : std::max<std::size_t>(4, frames.size() / 4);
     o.origin_stride = 1;
     o.block_count = 4;
+    // Between walls the tracers are the grains of the central slab (seed Sec. IV A), tagged
+    // afresh at every origin; z does not unwrap there.
+    const double slab = a.tracer_slab >= 0.0 ? a.tracer_slab : (first.box.bounded ? 0.1 : 0.0);
+    const double lz = first.box.length[core::kGradient];
+    if (slab > 0.0) {
+      o.tag_z_lo = -slab * lz;
+      o.tag_z_hi = slab * lz;
+      j["tracer_slab"] = slab;
+      std::snprintf(buf, sizeof buf, "# tracers: |Z*| < %.3g at each origin\n", slab);
+      txt << buf;
+    }
     obs::MsdObserver m(o);
     for (auto f : frames) m.add(traj.frame(f));
     const obs::MsdCurve c = m.curve();
@@ -291,6 +303,7 @@ void analyze(const AnalyzeArgs& a) {
   } else if (a.observable == "mixing") {
     obs::MixingOptions o;
     o.grid = obs::LayerGrid::from_box(first.box, a.layers);
+    o.geometry = first.box.bounded ? obs::MixingGeometry::kNoFluxWalls : obs::MixingGeometry::kPeriodic;
     obs::MixingObserver mx(o);
     for (auto f : frames) mx.add(traj.frame(f));
     const obs::MixingSeries& s = mx.series();
@@ -305,8 +318,8 @@ void analyze(const AnalyzeArgs& a) {
     }
     try {
       const double noise = 1.0 / std::sqrt(2.0 * static_cast<double>(first.size()));
-      const obs::MixingDecayFit fit = obs::fit_mixing_decay_auto(s.t, s.a1, first.box.length[core::kGradient], 1.0,
-                                                                 obs::MixingGeometry::kPeriodic, noise);
+      const obs::MixingDecayFit fit = obs::fit_mixing_decay_auto(
+          s.t, s.a1, first.box.length[core::kGradient], 1.0, o.geometry, noise);
       j["D_star"] = {{"value", fit.diffusion}, {"error", fit.diffusion_error}, {"t_lo", fit.t_lo}, {"t_hi", fit.t_hi}};
       std::snprintf(buf, sizeof buf, "# mixing D* = %.5g +- %.2g from ln A1 over t* in [%.3g, %.3g]\n",
                     fit.diffusion, fit.diffusion_error, fit.t_lo, fit.t_hi);
@@ -353,6 +366,9 @@ void add_analyze_command(CLI::App& app) {
   cmd->add_option("--to", args->t_to, "Last frame time t*");
   cmd->add_option("--range", args->velocity_range, "PDF range [-r, r]")->capture_default_str();
   cmd->add_option("--bins", args->bins, "PDF bins (odd)")->capture_default_str();
+  cmd->add_option("--tracer-slab", args->tracer_slab,
+                  "msd: tracers are the grains with |z/L_z| below this at each origin (default 0.1 "
+                  "between walls, all grains otherwise; 0 = all)");
   cmd->add_flag("--json", args->json_out, "JSON output");
   cmd->callback([args] { analyze(*args); });
 }

@@ -243,10 +243,6 @@ double interpolate(const std::vector<double>& zc, const std::vector<double>& v, 
   return (1.0 - w) * v[k - 1] + w * v[k];
 }
 
-}  // namespace
-
-namespace {
-
 /// Between walls: the light grains (species 0, the upper half at t = 0) spread by Eq. 25 with
 /// no-flux walls at the grains' backstop contacts, thermal diffusion D_T = D and no stress drift,
 /// on the production profiles: phi(z) and T*(z) of the layers, D*(z) the seed's lateral Enskog
