@@ -155,6 +155,62 @@ def bounded_structure(bounded, save):
     save(fig, "fig12_bounded_structure.png")
 
 
+def run_label(r):
+    info = r["scene_info"]
+    return "phi = %g, e0 = %g, N = %d" % (info["solid_fraction"], info["e0"], info["n_particles"])
+
+
+def bounded_wall_signal(bounded, save):
+    """Figs. 10 a and 14: the wall-stress signal P*(t) of both walls from t = 0."""
+    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("wall_signal")]
+    if not runs:
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    for n, (key, r) in enumerate(runs):
+        w = r["arrays"]["wall_signal"]
+        c = "C%d" % n
+        lab = run_label(r) + ", bins of %g" % w["bin"]
+        axes[0].plot(w["t"], w["P_zz_top"], "-", lw=0.6, color=c, label=lab)
+        axes[0].plot(w["t"], w["P_zz_bottom"], ":", lw=0.6, color=c)
+        axes[1].plot(w["t"], [-v for v in w["P_xz_top"]], "-", lw=0.6, color=c, label=lab)
+        for ax in axes:
+            ax.axvline(w["production_start"], color=c, lw=0.5, ls="--")
+    axes[0].set_ylabel("P*_zz (solid: top, dotted: bottom wall)")
+    axes[1].set_ylabel("-P*_xz, top wall")
+    for ax in axes:
+        ax.set_xlabel("t* from the start (dashed: production starts)")
+        ax.set_yscale("log")
+        ax.legend(fontsize=6)
+    fig.suptitle("Figs. 10 a and 14: wall stress P*(t) between rough walls")
+    save(fig, "fig14_wall_stress.png")
+
+
+def bounded_projections(bounded, save):
+    """Figs. 12 and 14: the grains' final positions projected on the y-z plane."""
+    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("yz_projection")]
+    if not runs:
+        return
+    fig, axes = plt.subplots(1, len(runs), figsize=(3.6 * len(runs), 4.6), squeeze=False)
+    for ax, (key, r) in zip(axes[0], runs):
+        p = r["arrays"]["yz_projection"]
+        ax.scatter(p["y"], p["z"], s=0.8, c="k", marker=".", linewidths=0)
+        ax.set_xlim(-0.5 * p["ly"], 0.5 * p["ly"])
+        ax.set_ylim(-0.5 * p["lz"], 0.5 * p["lz"])
+        ax.set_aspect("equal")
+        ax.set_xlabel("y / sigma")
+        ax.set_ylabel("z / sigma (walls at the edges)")
+        ax.set_title(run_label(r), fontsize=7)
+    fig.suptitle("Figs. 12 and 14: yz projections of the final state (layers show as lines)")
+    save(fig, "fig12_yz_projections.png")
+
+
+def bounded_figures(bounded, save):
+    """The Sec. IV figures of the runs between walls."""
+    for draw in (bounded_profiles, bounded_light_profiles, bounded_structure, bounded_wall_signal,
+                 bounded_projections):
+        draw(bounded, save)
+
+
 def main(out):
     cases_list = load(os.path.join(out, "report_cases.json"), [])
     curves = load(os.path.join(out, "theory_curves.json"), {}).get("curves", {})
@@ -185,9 +241,7 @@ def main(out):
         made.append(name)
 
     if not runs:  # a bounded suite alone: no Sec. III figures of theory curves without runs
-        bounded_profiles(bounded, save)
-        bounded_light_profiles(bounded, save)
-        bounded_structure(bounded, save)
+        bounded_figures(bounded, save)
         print("make_figures: wrote", ", ".join(made))
         return 0
 
@@ -487,9 +541,7 @@ def main(out):
     fig.suptitle("Fig. 7: free times (a) PDFs, (b) mean free time")
     save(fig, "fig7_free_times.png")
 
-    bounded_profiles(bounded, save)
-    bounded_light_profiles(bounded, save)
-    bounded_structure(bounded, save)
+    bounded_figures(bounded, save)
     print("make_figures: wrote", ", ".join(made))
     return 0
 

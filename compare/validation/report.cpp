@@ -266,6 +266,8 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
       {"fig10c_light_profiles.png", "Fig. 10 c: light-particle fraction against the drift-diffusion Eq. 25"},
       {"fig12_bounded_structure.png",
        "Figs. 10-13: layering between the walls (centre density, S(k_z)) and Q6 sqrt(N_b)(t)"},
+      {"fig12_yz_projections.png", "Figs. 12 and 14: yz projections of the final states"},
+      {"fig14_wall_stress.png", "Figs. 10 a and 14: wall stress P*(t) of both walls from the start"},
   };
   int figs = 0;
   for (const auto& [file, caption] : kFigures) {

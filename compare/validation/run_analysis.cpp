@@ -1,6 +1,7 @@
 #include "compare/validation/run_analysis.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -14,6 +15,7 @@
 #include "sim/core/observables/mixing.hpp"
 #include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
+#include "sim/core/observables/wall_stress.hpp"
 #include "sim/core/walls.hpp"
 #include "theory/diffusion.hpp"
 #include "theory/drift_diffusion.hpp"
@@ -124,6 +126,53 @@ class CentreDensityObserver : public core::Observer {
   std::size_t samples_ = 0;
 };
 
+/// Between walls: the wall-stress signal from t = 0, equilibration included (the paper's P*(t)
+/// of Figs. 10 and 14 shows the approach to the steady state), and the grains' final (y, z)
+/// positions for the yz projections of Figs. 12 and 14.
+class WallSignalObserver : public core::Observer {
+ public:
+  WallSignalObserver(double bin, double area) : stress_(bin, area, 0.0) {}
+  void on_collision(const core::CollisionRecord& c) override { stress_.on_collision(c); }
+  void on_sample(const core::Sample& s) override { stress_.close_bins_until(s.state.time); }
+  void on_finish(const core::Sample& s) override {
+    stress_.close_bins_until(s.state.time);
+    final_yz_.clear();
+    final_yz_.reserve(s.state.size());
+    for (const auto& x : s.state.x) final_yz_.push_back({x[1], x[core::kGradient]});
+  }
+  /// The normal and shear stress of both walls, averaged over groups of adjacent bins so that at
+  /// most `max_points` remain, and the final projection (positions to 1e-3 sigma).
+  [[nodiscard]] json signal(std::size_t max_points) const {
+    const auto& series = stress_.series();
+    const std::size_t n = series.at("t").size();
+    const std::size_t group = std::max<std::size_t>(1, (n + max_points - 1) / max_points);
+    json j = {{"bin", stress_.bin() * static_cast<double>(group)}};
+    for (const char* k : {"t", "P_zz_bottom", "P_zz_top", "P_xz_bottom", "P_xz_top"}) {
+      const auto& v = series.at(k);
+      std::vector<double> out;
+      for (std::size_t a = 0; a + group <= n; a += group) {
+        double sum = 0.0;
+        for (std::size_t b = a; b < a + group; ++b) sum += v[b];
+        out.push_back(sum / static_cast<double>(group));
+      }
+      j[k] = out;
+    }
+    return j;
+  }
+  [[nodiscard]] json projection() const {
+    std::vector<double> y, z;
+    for (const auto& p : final_yz_) {
+      y.push_back(std::round(p[0] * 1e3) * 1e-3);
+      z.push_back(std::round(p[1] * 1e3) * 1e-3);
+    }
+    return {{"y", y}, {"z", z}};
+  }
+
+ private:
+  core::observables::WallStress stress_;
+  std::vector<std::array<double, 2>> final_yz_;
+};
+
 }  // namespace
 
 struct RunAnalysis::Impl {
@@ -141,6 +190,7 @@ struct RunAnalysis::Impl {
   std::unique_ptr<obs::FreeTimeObserver> free_times;
   std::unique_ptr<obs::StructureFactorObserver> structure;
   std::unique_ptr<CentreDensityObserver> centres;  ///< between walls only
+  std::unique_ptr<WallSignalObserver> wall_signal;  ///< between walls only
   obs::FreeTimeOptions free_time_options;
 };
 
@@ -156,6 +206,8 @@ constexpr double kStructureKMax = 12.0;
 constexpr double kPeakKLo = 4.0, kPeakKHi = 10.0;
 /// Bins of the centre-density profile between walls [sigma].
 constexpr double kCentreBin = 0.05;
+/// The wall-stress signal of a run record keeps at most this many (averaged) bins.
+constexpr std::size_t kWallSignalPoints = 1500;
 }  // namespace
 
 RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
@@ -215,9 +267,14 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
   obs::StructureFactorOptions sf;
   sf.m_max = static_cast<std::size_t>(std::ceil(kStructureKMax * lz / (2.0 * M_PI)));
   m.structure = std::make_unique<obs::StructureFactorObserver>(sf);
-  if (m.box.bounded)
+  if (m.box.bounded) {
     m.centres = std::make_unique<CentreDensityObserver>(
         lz, m.box.length[0] * m.box.length[1], kCentreBin);
+    const double bin = scene.output.wall_stress_interval > 0.0
+                           ? scene.output.wall_stress_interval / u.time
+                           : m.dt_sample;
+    m.wall_signal = std::make_unique<WallSignalObserver>(bin, m.box.length[0] * m.box.length[1]);
+  }
 }
 
 RunAnalysis::~RunAnalysis() = default;
@@ -228,6 +285,7 @@ std::vector<core::Observer*> RunAnalysis::observers() {
                                       m.msd.get(),      m.mixing.get(),     m.free_times.get(),
                                       m.structure.get()};
   if (m.centres) out.push_back(m.centres.get());
+  if (m.wall_signal) out.push_back(m.wall_signal.get());
   return out;
 }
 
@@ -484,6 +542,13 @@ json RunAnalysis::record(const std::string& summary_json) const {
     }
     arrays["structure_factor"] = {{"k", sf.k}, {"S", estimates(sf.s)}, {"samples", sf.samples}};
     if (m.centres) arrays["centre_density"] = m.centres->result();
+    if (m.wall_signal) {
+      arrays["wall_signal"] = m.wall_signal->signal(kWallSignalPoints);
+      arrays["wall_signal"]["production_start"] = m.t_eq;
+      arrays["yz_projection"] = m.wall_signal->projection();
+      arrays["yz_projection"]["ly"] = m.box.length[1];
+      arrays["yz_projection"]["lz"] = m.box.length[core::kGradient];
+    }
   }
 
   // ---- mixing ----

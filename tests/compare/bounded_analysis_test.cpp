@@ -1,7 +1,8 @@
 // Tier T1 (regression, ~5 s): the validation analysis of a run between walls (compare/
 // validation/run_analysis): the centre-density profile holds every grain, S(k_z), Q6 per third
 // of the gap and the central-tracer D_z are measured; an unbounded run has none of the
-// wall-only observables. The start is the random dense packing.
+// wall-only observables; the wall-stress signal of the report agrees with the summary's. The
+// start is the random dense packing.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,6 +78,29 @@ TEST(BoundedAnalysis, CentreDensityHoldsEveryGrainAndTheWallObservablesAreMeasur
             std::string::npos);
   // A fluid at phi = 0.45: Q6 of each third far below a crystal's (FCC 0.5745).
   for (const char* k : {"Q6_bottom", "Q6_centre", "Q6_top"}) EXPECT_LT(value(rec, k), 0.2) << k;
+
+  // The report's P*(t) runs from t = 0; over production its mean is the summary's wall stress
+  // (the same collisions in the same bins: 80 bins of 0.25 from t* = 5, 20 blocks of 4).
+  const json& w = rec.at("arrays").at("wall_signal");
+  const auto t = w.at("t").get<std::vector<double>>();
+  ASSERT_EQ(t.size(), 100u);
+  EXPECT_NEAR(t.front(), 0.125, 1e-12);
+  for (const char* side : {"bottom", "top"}) {
+    const auto p = w.at(std::string("P_zz_") + side).get<std::vector<double>>();
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < t.size(); ++k)
+      if (t[k] > w.at("production_start").get<double>()) {
+        sum += p[k];
+        ++n;
+      }
+    const double summary = rec.at("summary").at("walls").at(side).at("P_zz_star").get<double>();
+    EXPECT_NEAR(sum / static_cast<double>(n), summary, 1e-9 * summary) << side;
+  }
+  // The projection holds every grain, inside the gap.
+  const auto pz = rec.at("arrays").at("yz_projection").at("z").get<std::vector<double>>();
+  ASSERT_EQ(pz.size(), 1500u);
+  for (double z : pz) EXPECT_LT(std::abs(z), 0.5 * c.at("lz").get<double>());
 }
 
 TEST(BoundedAnalysis, UnboundedRunHasNoWallObservables) {
@@ -86,6 +110,7 @@ TEST(BoundedAnalysis, UnboundedRunHasNoWallObservables) {
   core::validate(s);
   const json rec = analyse(s);
   EXPECT_FALSE(rec.at("arrays").contains("centre_density"));
+  EXPECT_FALSE(rec.at("arrays").contains("wall_signal"));
   EXPECT_TRUE(std::isfinite(value(rec, "S_kz_peak")));
   for (const char* k : {"Q6_centre", "D_star_z_local", "wall_slip_star", "mixing_profile_rms"})
     EXPECT_TRUE(std::isnan(value(rec, k))) << k;
