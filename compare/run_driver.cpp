@@ -26,6 +26,7 @@
 #include "sim/edmd/engine.hpp"
 #include "sim/io/atomic_file.hpp"
 #include "sim/io/checkpoint.hpp"
+#include "sim/io/handover.hpp"
 #include "sim/io/h5md_writer.hpp"
 #include "sim/io/scene_file.hpp"
 
@@ -299,6 +300,10 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
 
   io::CheckpointData ck;
   DriverState prev;
+  // A run from another run's state (initial.from): read and checked before anything is written.
+  core::ParticleState handed_over;
+  if (opt.resume_from.empty() && !scene.initial.from.empty())
+    handed_over = io::handover_state(scene, scene.initial.from);
   if (!opt.resume_from.empty()) {
     ck = io::read_checkpoint(opt.resume_from);
     const std::string want = scene.engine == core::EngineKind::kDem ? "dem" : "edmd";
@@ -396,6 +401,9 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     }
     production_collisions_start = prev.production_collisions_start;
     ck = io::CheckpointData{};  // release the checkpoint's copy of the state
+  } else if (!scene.initial.from.empty()) {
+    engine = make_engine(scene, handed_over);
+    handed_over = core::ParticleState{};
   } else {
     engine = make_engine(scene);
   }

@@ -126,6 +126,9 @@ struct InitialState {
   double noise = 0.08;        ///< paper: small random part of order 0.08 gamma_dot Lz
   double temperature = 0.0;   ///< theta = <C^2>/3 [m^2/s^2] for kMaxwell
   Colouring colouring = Colouring::kHalves;
+  /// Start from another run's final state: the path of its checkpoint.h5 (io/handover.hpp);
+  /// empty for a new state built from the keys above, which are then not used.
+  std::string from;
 };
 
 // ---- run control -------------------------------------------------------------------------

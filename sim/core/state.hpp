@@ -8,6 +8,7 @@
 /// unwrapped x_u = x + image .* L, except that under Lees-Edwards each z wrap also moved the
 /// particle by -/+ the LE offset along x: unwrapped coordinates must add that shift (the engine
 /// keeps `le_shift_x`, the accumulated x shift per particle, for exactly that purpose).
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -32,6 +33,10 @@ struct Box {
   bool bounded = false;        ///< walls at z = -+Lz/2, z not periodic
   double flow_offset = 0.0;    ///< wall-to-wall linear profile u_x = flow_offset + shear_rate z
                                ///< (the mean of the wall speeds; 0 for Lees-Edwards)
+  /// Between walls: the x displacement of the bottom and the top wall's sites at t = 0 (reduced;
+  /// at time t a wall is displaced by wall_shift_x + velocity t). 0 for a new run; a run that
+  /// starts from another run's state (initial.from) carries that run's wall positions over.
+  std::array<double, 2> wall_shift_x{0.0, 0.0};
 };
 
 /// Synchronised particle state (all particles at `time`).

@@ -179,6 +179,8 @@ void check_state(const ParticleState& s, const StateCheckOptions& opt) {
   require_finite(s.time, "time");
   require_finite(s.box.shear_rate, "shear rate");
   require_finite(s.box.le_offset, "Lees-Edwards offset");
+  require_finite(s.box.wall_shift_x[0], "bottom wall shift");
+  require_finite(s.box.wall_shift_x[1], "top wall shift");
   for (int d = 0; d < 3; ++d) {
     const std::string name = std::string("box edge ") + kEdgeNames[static_cast<std::size_t>(d)];
     require_finite(s.box.length[d], name);

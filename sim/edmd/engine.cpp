@@ -47,6 +47,7 @@ struct Physics {
 struct WallGrid {
   int side = -1;
   double vx = 0.0;         ///< wall speed along x
+  double x0 = 0.0;         ///< x displacement at t = 0 (Box::wall_shift_x)
   double contact_z = 0.0;  ///< centre height of a grain touching the backstop
   double sigma_c = 1.0;    ///< contact distance grain - wall particle, (1 + sigma_w)/2
   std::int32_t first = 0;  ///< obstacle index of the wall's first site
@@ -506,7 +507,7 @@ class EdmdEngine final : public core::Engine {
   /// x offset of wall w at time t, in [0, Lx) (the floor form of offset()).
   [[nodiscard]] double wall_offset(std::size_t w, double t) const {
     const double lx = box_.length[0];
-    const double s = walls_[w].vx * t;
+    const double s = walls_[w].vx * t + walls_[w].x0;
     double d = s - lx * std::floor(s * inv_len_[0]);
     if (d >= lx) d -= lx;
     if (d < 0.0) d += lx;
@@ -582,6 +583,7 @@ class EdmdEngine final : public core::Engine {
       WallGrid& g = walls_[w];
       g.side = src.side;
       g.vx = src.velocity_x;
+      g.x0 = box_.wall_shift_x[w];
       g.contact_z = src.backstop_contact_z();
       g.sigma_c = 0.5 * (1.0 + src.diameter);
       if (g.sigma_c > std::min(cw_[0], cw_[1]))

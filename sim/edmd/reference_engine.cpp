@@ -24,7 +24,11 @@ ReferenceEngine::ReferenceEngine(const core::ParticleState& s, ReferenceBounds b
       e_(e),
       mu_(mu),
       beta0_(beta0),
-      kappa_(kappa) {}
+      kappa_(kappa) {
+  // Walls displaced at t = 0 (a run from another run's state): move their sites once.
+  for (std::size_t w = 0; w < bounds_.walls.size() && w < 2; ++w)
+    for (auto& site : bounds_.walls[w].sites) site[0] += s_.box.wall_shift_x[w];
+}
 
 namespace {
 

@@ -3,6 +3,7 @@ add_library(granular_io STATIC
   hdf5.cpp
   h5md_writer.cpp
   checkpoint.cpp
+  handover.cpp
   atomic_file.cpp
 )
 add_library(granular::io ALIAS granular_io)

@@ -97,6 +97,7 @@ void build_in_memory(const std::string& path, const CheckpointData& data, h5::Me
   state.set_attr("le_offset", s.box.le_offset);
   state.set_attr("bounded", static_cast<std::int64_t>(s.box.bounded ? 1 : 0));
   state.set_attr("flow_offset", s.box.flow_offset);
+  state.set_attr("wall_shift_x", std::span<const double>(s.box.wall_shift_x));
   state.set_attr("particle_count", static_cast<std::int64_t>(n));
   const std::array<double, 3> box = {s.box.length[0], s.box.length[1], s.box.length[2]};
   state.write_dataset("box_length", std::span<const double>(box), {}, checked());
@@ -315,6 +316,12 @@ CheckpointData read_checkpoint(const std::string& path) {
   if (state.has_attr("bounded")) {
     s.box.bounded = state.attr_int64("bounded") != 0;
     s.box.flow_offset = r.attr_double(state, "/state", "flow_offset");
+  }
+  // Written since runs could start from another run's state; absent means walls at 0.
+  if (state.has_attr("wall_shift_x")) {
+    const std::vector<double> w = state.attr_double_array("wall_shift_x");
+    if (w.size() != 2) r.fail("/state@wall_shift_x", "expected 2 values");
+    s.box.wall_shift_x = {w[0], w[1]};
   }
   const auto [box, box_n] = r.array<double>("/state/box_length", h5::DType::kFloat64, {});
   if (box_n != 3) r.fail("/state/box_length", "expected 3 values");

@@ -6,7 +6,8 @@
 ///
 ///     /                  +format, +format_version
 ///     /meta              +engine, +code_version; scene_toml, rng_state (scalar strings)
-///     /state             +time, +shear_rate, +le_offset, +particle_count (= N);
+///     /state             +time, +shear_rate, +le_offset, +particle_count (= N), +bounded,
+///                        +flow_offset, +wall_shift_x[2] (the last three optional on read);
 ///                        box_length[3], x[N][3], v[N][3],
 ///                        omega[M][3] (M = 0 or N), image[N][3] int32, le_shift_x[K] (K = 0 or N),
 ///                        species[N] uint8

@@ -56,3 +56,6 @@ granular_add_test(bounded_analysis_test SOURCES bounded_analysis_test.cpp
 add_test(NAME cli_analyze_bounded_msd_tracers
   COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/bounded_fig10.toml --set particles.count=1500 --set run.equilibration_strain=0 --set run.duration_strain=10 --set output.snapshot_interval_strain=0.5 --out $d/r --quiet > /dev/null && $<TARGET_FILE:granular> analyze $d/r/trajectory.h5 msd --json > $d/m.json && grep -q '\"tracer_slab\": 0.1' $d/m.json && $<TARGET_FILE:granular> analyze $d/r/trajectory.h5 msd --tracer-slab 0 --json > $d/a.json && ! grep -q tracer_slab $d/a.json")
 set_tests_properties(cli_analyze_bounded_msd_tracers PROPERTIES LABELS regression TIMEOUT 120)
+granular_add_test(handover_test SOURCES handover_test.cpp
+  LIBS granular_compare granular::io LABELS regression)
+target_compile_definitions(handover_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

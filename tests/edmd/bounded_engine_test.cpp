@@ -10,6 +10,8 @@
 /// collisions); overlaps are tested at 1e-9 sigma.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 
 #include "sim/core/constants.hpp"
@@ -61,8 +63,11 @@ Vec3 reduced_gravity(const core::Scene& s) {
 
 /// Compares the first `compared` collisions of the engine and the twin: same grains, same
 /// partner (grain, wall particle or backstop of the same wall), same times.
-void expect_matches_twin(const core::Scene& s, double e, int compared, int min_planes = 0) {
-  const core::ParticleState init = edmd::initial_state(s);
+/// `wall_shift`: the walls' x displacement at t = 0 (a run from another run's state).
+void expect_matches_twin(const core::Scene& s, double e, int compared, int min_planes = 0,
+                         std::array<double, 2> wall_shift = {0.0, 0.0}) {
+  core::ParticleState init = edmd::initial_state(s);
+  init.box.wall_shift_x = wall_shift;
   edmd::ReferenceBounds bounds{core::make_walls(s), reduced_gravity(s)};
   edmd::ReferenceEngine ref(init, bounds, e, 0.2, 0.3, s.particles.kappa);
   auto engine = edmd::make_engine(s, init);
@@ -104,6 +109,16 @@ TEST(BoundedEngine, MatchesBruteForceTwinWithoutGravity) {
     s.restitution = core::ConstantRestitution{0.8};
     expect_matches_twin(s, 0.8, 600);
   }
+}
+
+TEST(BoundedEngine, ShiftedWallsMatchBruteForceTwin) {
+  // Walls displaced at t = 0 (initial.from): the engine's wall grid and the twin's sites move
+  // by the shift. Random placement fills the slab clear of the wall particles at any shift (an
+  // FCC melt stage would bring grains next to the unshifted sites).
+  core::Scene s = bounded_gas(100, 0.2, 4, 0.02, Vec3(0.0, 0.0, -0.05));
+  s.restitution = core::ConstantRestitution{0.8};
+  s.initial.placement = core::Placement::kRandom;
+  expect_matches_twin(s, 0.8, 600, 0, {0.37, 3.1});
 }
 
 TEST(BoundedEngine, SparseWallsWithBackstopHitsMatchBruteForceTwin) {

@@ -1,0 +1,143 @@
+// Tier T1 (regression, ~5 s): a run that starts from another run's state (initial.from,
+// sim/io/handover.hpp). Continuing a run between walls through a hand-over follows the
+// uninterrupted run (the walls' displacement is carried over); velocities and spins are converted
+// between the scenes' time units; a source that does not fit the scene is refused naming the
+// mismatch, and a state that overlaps the walls naming the particles.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "compare/run_driver.hpp"
+#include "sim/core/error.hpp"
+#include "sim/core/walls.hpp"
+#include "sim/io/checkpoint.hpp"
+#include "sim/io/handover.hpp"
+#include "sim/io/scene_file.hpp"
+
+namespace granular::compare {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// The Fig. 12 scene shrunk to 2000 grains (about 16 sigma x 16 sigma faces), no files but the
+/// checkpoint.
+core::Scene fig12(double strain, std::vector<io::Override> extra = {}) {
+  std::vector<io::Override> o = {{"particles.count", "2000"},
+                                 {"run.equilibration_strain", "0"},
+                                 {"run.duration_strain", std::to_string(strain)},
+                                 {"output.sample_interval_strain", "0.05"},
+                                 {"output.snapshot_interval_strain", "0"},
+                                 {"output.checkpoint_interval_strain", "0"}};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return io::load_scene(std::string(GRANULAR_SOURCE_DIR) + "/data/scenes/bounded_fig12.toml", o);
+}
+
+class Handover : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("granular_handover_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  /// Runs `s` into dir_/name and returns its final checkpoint's path.
+  std::string run(const core::Scene& s, const std::string& name) {
+    RunOptions o;
+    o.quiet = true;
+    o.out_dir = (dir_ / name).string();
+    (void)run_scene(s, o);
+    return o.out_dir + "/checkpoint.h5";
+  }
+  fs::path dir_;
+};
+
+TEST_F(Handover, ContinuingBetweenWallsFollowsTheUninterruptedRun) {
+  const std::string whole = run(fig12(2.05), "whole");
+  const std::string first = run(fig12(2.0), "first");
+  const std::string second = run(fig12(0.05, {{"initial.from", '"' + first + '"'}}), "second");
+  const io::CheckpointData a = io::read_checkpoint(whole), b = io::read_checkpoint(second);
+  ASSERT_EQ(a.state.size(), b.state.size());
+  // The two runs process the same collisions; they differ only by rounding (the second's clock
+  // starts at 0, its walls at the shift of t* = 2), which over 0.05 strain stays near 1e-12.
+  // A wall at the wrong place changes the collisions of every grain beside it (order 1).
+  const core::Vec3 L = a.state.box.length;
+  double dx = 0.0, dv = 0.0;
+  for (std::size_t i = 0; i < a.state.size(); ++i) {
+    core::Vec3 d = a.state.x[i] - b.state.x[i];
+    for (int k = 0; k < 2; ++k) d[k] -= L[k] * std::round(d[k] / L[k]);
+    dx = std::max(dx, d.cwiseAbs().maxCoeff());
+    dv = std::max(dv, (a.state.v[i] - b.state.v[i]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(dx, 1e-8);
+  EXPECT_LT(dv, 1e-8);
+  EXPECT_NEAR(b.state.time, 0.05, 1e-12);
+}
+
+TEST_F(Handover, ConvertsVelocitiesAndStartsSpinsOfRoughGrains) {
+  const std::string src = run(fig12(1.0), "src");
+  const io::CheckpointData ck = io::read_checkpoint(src);
+  // Twice the shear rate: the reduced velocity unit sigma gamma_dot doubles, the walls move
+  // twice as fast, and where they stand is carried over.
+  const core::Scene target = fig12(1.0, {{"boundary.shear_rate", "\"4 1/s\""},
+                                         {"collision.tangential", "\"rough\""},
+                                         {"collision.mu", "0.4"},
+                                         {"collision.beta0", "0.4"}});
+  const core::ParticleState s = io::handover_state(target, src);
+  ASSERT_EQ(s.size(), ck.state.size());
+  EXPECT_EQ(s.time, 0.0);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    EXPECT_EQ(s.x[i], ck.state.x[i]);
+    EXPECT_NEAR((s.v[i] - 0.5 * ck.state.v[i]).norm(), 0.0, 1e-15 * ck.state.v[i].norm());
+    EXPECT_EQ(s.omega[i], core::Vec3::Zero());
+    EXPECT_EQ(s.species[i], ck.state.species[i]);
+  }
+  const std::vector<core::Wall> walls = core::make_walls(fig12(1.0));
+  for (std::size_t w = 0; w < 2; ++w) {
+    double d = walls[w].velocity_x * ck.state.time;
+    d -= s.box.length[0] * std::floor(d / s.box.length[0]);
+    EXPECT_NEAR(s.box.wall_shift_x[w], d, 1e-12) << w;
+  }
+  EXPECT_EQ(s.box.flow_offset, 0.0);
+  EXPECT_EQ(s.box.shear_rate, 1.0);
+}
+
+TEST_F(Handover, RefusesASourceThatDoesNotFitAndNamesIt) {
+  const std::string src = run(fig12(0.5), "src");
+  auto message = [&](const core::Scene& target) -> std::string {
+    try {
+      (void)io::handover_state(target, src);
+    } catch (const core::SceneError& e) {
+      EXPECT_EQ(e.key(), "initial.from");
+      return e.what();
+    }
+    ADD_FAILURE() << "accepted";
+    return "";
+  };
+  EXPECT_NE(message(fig12(0.5, {{"particles.count", "2001"}})).find("2000 particles"), std::string::npos);
+  EXPECT_NE(message(fig12(0.5, {{"seed", "99"}})).find("wall particles differ"), std::string::npos);
+  EXPECT_NE(message(fig12(0.5, {{"particles.solid_fraction", "0.58"}})).find("box edge"),
+            std::string::npos);
+  EXPECT_THROW((void)io::handover_state(fig12(0.5), (dir_ / "none.h5").string()), core::SceneError);
+}
+
+TEST_F(Handover, AStateInsideAWallParticleIsRefusedNamingThePair) {
+  const std::string src = run(fig12(2.0), "src");
+  // The same state with its clock set back to 0: the walls' shift of t* = 2 is lost, so grains
+  // that touched a wall particle now overlap the particle's earlier position.
+  io::CheckpointData ck = io::read_checkpoint(src);
+  ck.state.time = 0.0;
+  const std::string moved = (dir_ / "moved.h5").string();
+  io::write_checkpoint(moved, ck);
+  try {
+    (void)io::handover_state(fig12(1.0), moved);
+    FAIL() << "accepted";
+  } catch (const core::SimulationError& e) {
+    EXPECT_NE(std::string(e.what()).find("overlaps wall particle"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace granular::compare
