@@ -35,6 +35,11 @@ def val(m):
     return m.get("value"), m.get("error")
 
 
+def nan_none(values):
+    """Empty layers store null (no grains): NaN, which matplotlib leaves out."""
+    return [float("nan") if v is None else v for v in values]
+
+
 def law_key(info):
     if info.get("restitution") == "impact_velocity":
         return "impact_velocity e0=%s V0*=%s" % (format(info["e0"], "g"), format(info["V0_star"], ".4g"))
@@ -82,13 +87,14 @@ def bounded_profiles(bounded, save):
         z = [x / lz for x in p["z"]]
         info = r["scene_info"]
         lab = "phi = %g, e0 = %g, N = %d" % (info["solid_fraction"], info["e0"], info["n_particles"])
-        axes[0].errorbar(z, p["solid_fraction"]["mean"], yerr=p["solid_fraction"]["error"],
-                         fmt="o-", ms=3, lw=0.8, label=lab)
-        axes[1].errorbar(z, [v / lz for v in p["velocity_x"]["mean"]],
-                         yerr=[(e or 0) / lz for e in p["velocity_x"]["error"]], fmt="o", ms=3,
+        axes[0].errorbar(z, nan_none(p["solid_fraction"]["mean"]),
+                         yerr=nan_none(p["solid_fraction"]["error"]), fmt="o-", ms=3, lw=0.8,
                          label=lab)
-        axes[2].errorbar(z, p["T"]["mean"], yerr=p["T"]["error"], fmt="o-", ms=3, lw=0.8,
-                         label="T*: " + lab)
+        axes[1].errorbar(z, [v / lz for v in nan_none(p["velocity_x"]["mean"])],
+                         yerr=[e / lz for e in nan_none(p["velocity_x"]["error"])], fmt="o", ms=3,
+                         label=lab)
+        axes[2].errorbar(z, nan_none(p["T"]["mean"]), yerr=nan_none(p["T"]["error"]), fmt="o-",
+                         ms=3, lw=0.8, label="T*: " + lab)
     axes[1].plot([-0.5, 0.5], [-0.5, 0.5], "k-", lw=0.8, label="no-slip line between the walls")
     for ax, name in zip(axes, ("solid fraction (grains)", "<v_x> / (V_top - V_bottom)", "T*")):
         ax.set_xlabel("z / L_z (walls at -1/2 and +1/2)")
@@ -190,7 +196,7 @@ def bounded_projections(bounded, save):
     runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("yz_projection")]
     if not runs:
         return
-    fig, axes = plt.subplots(1, len(runs), figsize=(3.6 * len(runs), 4.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(runs), figsize=(max(7.0, 3.6 * len(runs)), 4.6), squeeze=False)
     for ax, (key, r) in zip(axes[0], runs):
         p = r["arrays"]["yz_projection"]
         ax.scatter(p["y"], p["z"], s=0.8, c="k", marker=".", linewidths=0)
@@ -307,8 +313,8 @@ def main(out):
                              label="T_x*: " + lab, lw=0.8)
             axes[0].errorbar(z, p["T_z"]["mean"], yerr=p["T_z"]["error"], fmt=marker + ":", ms=4,
                              mfc="none", label="T_z*: " + lab, lw=0.8)
-            axes[1].errorbar(z, [v / lz for v in p["velocity_x"]["mean"]],
-                             yerr=[e / lz if e is not None else 0 for e in p["velocity_x"]["error"]],
+            axes[1].errorbar(z, [v / lz for v in nan_none(p["velocity_x"]["mean"])],
+                             yerr=[e / lz for e in nan_none(p["velocity_x"]["error"])],
                              fmt=marker, ms=4, label=lab)
         axes[1].plot([-0.5, 0.5], [-0.5, 0.5], "k-", lw=0.8, label="u_x = gamma_dot z")
         axes[0].set_yscale("log")

@@ -243,6 +243,8 @@ ValidationCase parse_case(const std::string& toml_text, const std::string& path)
   c.figure = top.string("figure", std::string{});
   c.suite = top.string("suite", std::nullopt, {"quick", "full", "bounded"});
   c.known_disagreement = top.string("known_disagreement", std::string{});
+  c.start_from = top.string("start_from", std::string{});
+  if (c.start_from == c.name) top.fail("start_from", "a case cannot start from its own run");
 
   // ---- scene ----
   const bool has_file = top.has("scene_file"), has_inline = top.has("scene");

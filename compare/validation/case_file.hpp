@@ -77,6 +77,10 @@ struct ValidationCase {
   /// how). Such a case reports KNOWN when it fails and XPASS when it passes; neither fails the
   /// suite, so the quick suite stays a gate for every other case while the finding stays visible.
   std::string known_disagreement;
+  /// Non-empty: the run starts from the final state of this other case's run (scene key
+  /// initial.from, sim/io/handover.hpp), e.g. rough grains shearing a crystal that smooth ones
+  /// formed (Figs. 16-17). That run is then kept with its checkpoint under runs/<key>/.
+  std::string start_from;
 };
 
 /// Thrown for any problem in a case file; the message names the file and the key.

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -188,7 +189,12 @@ struct RunJob {
   std::string key;
   const core::Scene* scene = nullptr;
   std::vector<std::string> case_names;
+  std::string from_key;     ///< non-empty: starts from that run's final checkpoint
+  bool keep_state = false;  ///< another run starts from this one: keep runs/<key>/checkpoint.h5
 };
+
+/// Where a kept run leaves its files (summary, trajectory, final checkpoint).
+fs::path kept_run_dir(const fs::path& out, const std::string& key) { return out / "runs" / key; }
 
 }  // namespace
 
@@ -240,6 +246,11 @@ std::vector<const ValidationCase*> select_cases(const std::vector<ValidationCase
         throw CaseFileError(by_name.at(n)->path + ": reference case '" + cr->case_name +
                             "' does not exist");
       queue.push_back(cr->case_name);
+    }
+    if (const std::string& from = by_name.at(n)->start_from; !from.empty()) {
+      if (!by_name.count(from))
+        throw CaseFileError(by_name.at(n)->path + ": start_from case '" + from + "' does not exist");
+      queue.push_back(from);
     }
   }
   std::vector<const ValidationCase*> out;
@@ -354,10 +365,19 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
 
   std::map<std::string, std::string> key_of;  // case name -> run key
   std::map<std::string, const ValidationCase*> by_name;
-  for (const auto* c : selected) {
-    key_of[c->name] = run_key(*c, opt.code_version);
-    by_name[c->name] = c;
-  }
+  for (const auto* c : selected) by_name[c->name] = c;
+  // A run that starts from another's state depends on that run's key too (chains resolve
+  // recursively; select_cases brought every source in).
+  std::function<std::string(const ValidationCase&, int)> key_for = [&](const ValidationCase& c,
+                                                                      int depth) -> std::string {
+    if (auto it = key_of.find(c.name); it != key_of.end()) return it->second;
+    if (depth > 32) throw CaseFileError(c.path + ": start_from chain loops");
+    std::string k = run_key(c, opt.code_version);
+    if (!c.start_from.empty())
+      k = fnv1a_hex(k + "\nfrom " + key_for(*by_name.at(c.start_from), depth + 1));
+    return key_of[c.name] = k;
+  };
+  for (const auto* c : selected) (void)key_for(*c, 0);
   auto dep_keys = [&](const ValidationCase& c) {
     std::vector<std::string> d;
     if (const auto* cr = std::get_if<CaseReference>(&c.reference)) d.push_back(key_of.at(cr->case_name));
@@ -385,7 +405,8 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
     if (done.count(c->name)) continue;
     std::vector<const ValidationCase*> need = {c};
     if (const auto* cr = std::get_if<CaseReference>(&c->reference)) need.push_back(by_name.at(cr->case_name));
-    for (const auto* n : need) {
+    for (std::size_t q = 0; q < need.size(); ++q) {
+      const ValidationCase* n = need[q];
       const std::string& k = key_of[n->name];
       auto [it, inserted] = jobs_by_key.try_emplace(k);
       if (inserted) {
@@ -393,15 +414,22 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
         it->second.scene = &n->scene.resolved;
         job_order.push_back(k);
       }
+      if (!n->start_from.empty()) {
+        it->second.from_key = key_of[n->start_from];
+        need.push_back(by_name.at(n->start_from));
+      }
       if (std::find(it->second.case_names.begin(), it->second.case_names.end(), n->name) ==
           it->second.case_names.end())
         it->second.case_names.push_back(n->name);
     }
   }
+  for (const auto& k : job_order)
+    if (const std::string& f = jobs_by_key[k].from_key; !f.empty()) jobs_by_key.at(f).keep_state = true;
   std::map<std::string, json> records;
   std::vector<RunJob*> to_run;
   for (const auto& k : job_order) {
-    if (!opt.force) {
+    const bool state_there = fs::exists(kept_run_dir(out, k) / "checkpoint.h5");
+    if (!opt.force && (!jobs_by_key[k].keep_state || state_there)) {
       if (auto j = read_json(out / "runs" / (k + ".json")); j && !j->contains("error")) {
         records[k] = std::move(*j);
         continue;
@@ -435,17 +463,20 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::atomic<int> finished{0};
+  std::atomic<int> started{0};
+  std::vector<RunJob*> phase;  // the runs simulated now (see the phases below)
   auto worker = [&] {
     while (!stop) {
       const std::size_t i = next++;
-      if (i >= to_run.size()) return;
-      RunJob& job = *to_run[i];
+      if (i >= phase.size()) return;
+      RunJob& job = *phase[i];
+      const int started_no = ++started;
       std::string names;
       for (const auto& n : job.case_names) names += (names.empty() ? "" : ", ") + n;
       const std::string label = job.case_names.front() + (job.case_names.size() > 1 ? " (+" + std::to_string(job.case_names.size() - 1) + ")" : "");
       {
         std::lock_guard<std::mutex> lock(mutex);
-        log << "[validate] start run " << (i + 1) << "/" << to_run.size() << " " << job.key << " ["
+        log << "[validate] start run " << started_no << "/" << to_run.size() << " " << job.key << " ["
             << short_scene(*job.scene) << "] for " << names << "\n"
             << std::flush;
       }
@@ -453,16 +484,23 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
       json rec;
       bool interrupted = false;
       try {
-        RunAnalysis analysis(*job.scene);
-        const core::UnitSystem u = core::reduced_units(*job.scene);
-        ProgressObserver progress(label, (job.scene->run.equilibration + job.scene->run.duration) / u.time,
+        core::Scene scene = *job.scene;
+        if (!job.from_key.empty())
+          scene.initial.from = (kept_run_dir(out, job.from_key) / "checkpoint.h5").string();
+        RunAnalysis analysis(scene);
+        const core::UnitSystem u = core::reduced_units(scene);
+        ProgressObserver progress(label, (scene.run.equilibration + scene.run.duration) / u.time,
                                   opt.progress_interval_s, log, mutex);
         RunOptions ro;
         ro.quiet = true;
         ro.code_version = opt.code_version;
         ro.observers = analysis.observers();
         ro.observers.push_back(&progress);
-        const RunResult rr = run_scene(*job.scene, ro);
+        if (job.keep_state) {  // its final state starts another run
+          ro.out_dir = kept_run_dir(out, job.key).string();
+          ro.force = true;
+        }
+        const RunResult rr = run_scene(scene, ro);
         interrupted = rr.interrupted;
         if (!interrupted) rec = analysis.record(rr.summary_json);
       } catch (const core::Interrupted&) {
@@ -502,12 +540,35 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
     }
   };
   const int jobs = std::max(1, opt.jobs);
-  if (jobs == 1 || to_run.size() <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> threads;
-    for (int j = 0; j < std::min<int>(jobs, static_cast<int>(to_run.size())); ++j) threads.emplace_back(worker);
-    for (auto& t : threads) t.join();
+  // Phases: a run that starts from another run's state waits until that run is recorded.
+  std::vector<RunJob*> pending = to_run;
+  while (!pending.empty() && !stop) {
+    std::vector<RunJob*> later;
+    phase.clear();
+    for (RunJob* j : pending) {
+      const bool ready = j->from_key.empty() || records.count(j->from_key) != 0;
+      (ready ? phase : later).push_back(j);
+    }
+    // A source that failed fails its followers; they stay uncached and are retried next time.
+    std::vector<RunJob*> runnable;
+    for (RunJob* j : phase) {
+      if (!j->from_key.empty() && records.at(j->from_key).contains("error")) {
+        records[j->key] = {{"error", "the run it starts from (" + j->from_key + ") failed"}};
+        continue;
+      }
+      runnable.push_back(j);
+    }
+    phase = runnable;
+    if (phase.empty() && !later.empty()) break;  // unreachable: select_cases adds every source
+    next = 0;
+    if (jobs == 1 || phase.size() <= 1) {
+      worker();
+    } else {
+      std::vector<std::thread> threads;
+      for (int j = 0; j < std::min<int>(jobs, static_cast<int>(phase.size())); ++j) threads.emplace_back(worker);
+      for (auto& t : threads) t.join();
+    }
+    pending = later;
   }
   result.runs_executed = finished;
   result.interrupted = stop;

@@ -70,7 +70,7 @@ core::ParticleState handover_state(const core::Scene& target, const std::string&
     mismatch(path, "holds " + std::to_string(n) + " particles, the scene " +
                        std::to_string(target.particles.count) + " (particles.count)");
   const core::UnitSystem us = core::reduced_units(source), ut = core::reduced_units(target);
-  if (!close(us.length, ut.length, ut.length))
+  if (!(std::abs(us.length - ut.length) <= kGeometryTolerance * ut.length))
     mismatch(path, "its particle diameter is " + core::format_value(us.length) + " m, the scene's " +
                        core::format_value(ut.length) + " m");
   if (source.bounded() != target.bounded())

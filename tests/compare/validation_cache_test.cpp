@@ -144,6 +144,84 @@ TEST_F(ValidationCache, SharedRunsCachedCasesAndResume) {
   EXPECT_NE(find(r6, "a").run, find(r1, "a").run);
 }
 
+/// A cooling gas in a periodic box (no shear: its state can be handed over), restitution e.
+std::string cooling_case(double e, const std::string& extra) {
+  std::ostringstream s;
+  s << "version = 1\ndescription = \"chain test\"\nsuite = \"quick\"\n" << extra << R"(
+[scene]
+version = 1
+seed = 5
+[scene.particles]
+count = 64
+diameter = "1 mm"
+density = "2500 kg/m^3"
+solid_fraction = 0.2
+[scene.collision]
+restitution = "constant"
+e = )" << e << R"(
+[scene.boundary]
+type = "periodic"
+[scene.initial]
+melt_collisions_per_particle = 2
+velocity = "maxwell"
+temperature = "1e-4 m^2/s^2"
+[scene.run]
+duration = "0.5 s"
+[scene.output]
+sample_interval = "0.01 s"
+[measure]
+observable = "T_star"
+[reference]
+type = "published"
+value = 1.0
+source = "t"
+[tolerance]
+kind = "abs"
+value = 100
+reason = "test"
+)";
+  return s.str();
+}
+
+TEST_F(ValidationCache, AChainedRunStartsFromItsSourceAndFollowsItsChanges) {
+  const fs::path dir = root_ / "chain";
+  fs::create_directories(dir);
+  auto put = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / (name + ".toml")) << text;
+  };
+  put("src", cooling_case(0.9, ""));
+  put("next", cooling_case(0.9, "start_from = \"src\"\n"));
+  SuiteOptions o;
+  o.case_dir = dir.string();
+  o.out_dir = (root_ / "chain_out").string();
+  o.suite = "quick";
+  o.code_version = "v1";
+  o.progress_interval_s = 1e9;
+  std::ostringstream log;
+  const SuiteResult r1 = run_suite(o, log);
+  ASSERT_EQ(r1.cases.size(), 2u);
+  for (const auto& c : r1.cases) ASSERT_EQ(c.status, "PASS") << c.name << ": " << c.note;
+  EXPECT_EQ(r1.runs_executed, 2);
+  // The source run keeps its final state. The follower is the same scene, so from a fresh start
+  // it would repeat the source exactly; it continues the source's cooling instead (Haff's law),
+  // so its mean temperature lies below the source's.
+  EXPECT_TRUE(fs::exists(fs::path(o.out_dir) / "runs" / find(r1, "src").run / "checkpoint.h5"));
+  EXPECT_LT(find(r1, "next").measured.value, find(r1, "src").measured.value);
+  // Nothing to redo; a changed source changes the follower's run too.
+  EXPECT_EQ(run_suite(o, log).runs_executed, 0);
+  put("src", cooling_case(0.8, ""));
+  const SuiteResult r3 = run_suite(o, log);
+  EXPECT_EQ(r3.runs_executed, 2);
+  EXPECT_NE(find(r3, "next").run, find(r1, "next").run);
+  // A source whose state is gone is simulated again before its follower.
+  fs::remove_all(fs::path(o.out_dir) / "runs" / find(r3, "src").run);
+  fs::remove(fs::path(o.out_dir) / "cases" / "next.json");
+  fs::remove(fs::path(o.out_dir) / "runs" / (find(r3, "next").run + ".json"));
+  const SuiteResult r4 = run_suite(o, log);
+  EXPECT_EQ(r4.runs_executed, 2);
+  EXPECT_EQ(find(r4, "next").measured.value, find(r3, "next").measured.value);  // bit for bit
+}
+
 TEST_F(ValidationCache, UnknownOnlyNameAndBadCaseFileFailBeforeAnythingRuns) {
   SuiteOptions o;
   o.case_dir = (root_ / "cases").string();
