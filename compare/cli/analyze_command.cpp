@@ -5,12 +5,15 @@
 /// Observables: profiles | pdf | q6 | msd | mixing | sk. Free times need every collision and are
 /// on-line only (`granular validate`, or an observer attached to a run).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "compare/cli/commands.hpp"
 #include "sim/core/observables/bond_order.hpp"
@@ -18,7 +21,9 @@
 #include "sim/core/observables/layer_profiles.hpp"
 #include "sim/core/observables/mixing.hpp"
 #include "sim/core/observables/structure_factor.hpp"
+#include "sim/core/observables/signal_pdf.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
+#include "sim/core/observables/wavelet.hpp"
 #include "sim/io/hdf5.hpp"
 #include "compare/validation/json_number.hpp"
 
@@ -42,8 +47,185 @@ struct AnalyzeArgs {
   double velocity_range = 12.0;
   std::size_t bins = 241;
   double tracer_slab = -1.0;  ///< msd: tag |Z*| < this at each origin (< 0: 0.1 between walls)
+  // Signals (pdf | cwt of SOURCE = FILE.csv or FILE.h5:OBSERVABLE[k]):
+  std::size_t signal_bins = 40;
+  std::size_t periods = 64;
+  double period_min = 0.0, period_max = 0.0;  ///< [s]; 0: automatic
+  double omega0 = 6.0;
+  std::size_t max_times = 1000;  ///< cwt --json: modulus map columns at most
   bool json_out = false;
 };
+
+void print(const json& j, bool as_json, const std::string& text) {
+  if (as_json)
+    std::cout << j.dump(2) << "\n";
+  else
+    std::cout << text;
+}
+
+/// A uniformly sampled time series: from a CSV file (header line, then "time [s], value"), or
+/// an observable of the toolkit's H5MD output, "FILE.h5:NAME" or "FILE.h5:NAME[k]" for
+/// component k of a vector observable (e.g. wall_top/P_star_az[2] = P*_zz of the top wall);
+/// H5MD times are converted to seconds with the time unit of the file.
+struct Signal {
+  std::string source;
+  std::vector<double> t;  ///< [s]
+  std::vector<double> v;
+};
+
+bool is_signal_source(const std::string& s) {
+  const auto dot = s.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : s.substr(dot);
+  return s.find(".h5:") != std::string::npos || ext == ".csv" || ext == ".CSV";
+}
+
+Signal read_csv_signal(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  Signal s;
+  s.source = path;
+  std::string line;
+  std::size_t row = 0;
+  std::getline(in, line);  // header
+  ++row;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream fields(line);
+    double t = 0.0, v = 0.0;
+    if (!(fields >> t >> v))
+      throw std::runtime_error(path + ":" + std::to_string(row) + ": expected two numbers (time in s, value)");
+    s.t.push_back(t);
+    s.v.push_back(v);
+  }
+  return s;
+}
+
+Signal read_h5md_signal(const std::string& spec) {
+  const auto colon = spec.find(".h5:");
+  const std::string file = spec.substr(0, colon + 3);
+  std::string name = spec.substr(colon + 4);
+  long component = -1;
+  if (const auto br = name.find('['); br != std::string::npos) {
+    if (name.back() != ']') throw std::runtime_error(spec + ": write a component as NAME[k]");
+    component = std::stol(name.substr(br + 1, name.size() - br - 2));
+    name = name.substr(0, br);
+  }
+  const h5::File f = h5::File::open(file);
+  const std::string group = "observables/" + name;
+  if (!f.exists(group + "/value"))
+    throw std::runtime_error(file + ": no observable '" + name + "' (/" + group + "/value)");
+  const h5::Dataset value = f.open_dataset(group + "/value");
+  const h5::Dataset time = f.open_dataset(group + "/time");
+  const std::vector<std::uint64_t> shape = value.shape();
+  std::uint64_t per = 1;
+  for (std::size_t d = 1; d < shape.size(); ++d) per *= shape[d];
+  if (per > 1 && component < 0)
+    throw std::runtime_error(spec + ": each sample holds " + std::to_string(per) +
+                             " values; choose one as " + name + "[k], k = 0.." + std::to_string(per - 1));
+  if (component >= static_cast<long>(per))
+    throw std::runtime_error(spec + ": component " + std::to_string(component) + " of " + std::to_string(per));
+  // The time unit, e.g. "0.25 s" (1 / gamma_dot).
+  double unit = 1.0;
+  if (time.has_attr("unit")) {
+    std::istringstream u(time.attr_string("unit"));
+    std::string s_unit;
+    if (!(u >> unit >> s_unit) || s_unit != "s") throw std::runtime_error(file + ": time unit '" + time.attr_string("unit") + "' is not '<number> s'");
+  }
+  Signal s;
+  s.source = spec;
+  s.t = time.read<double>();
+  for (auto& t : s.t) t *= unit;
+  const std::vector<double> all = value.read<double>();
+  const std::size_t c = component < 0 ? 0 : static_cast<std::size_t>(component);
+  for (std::size_t k = 0; k < s.t.size(); ++k) s.v.push_back(all[k * per + c]);
+  return s;
+}
+
+/// pdf | cwt of a signal.
+void analyze_signal(const AnalyzeArgs& a) {
+  Signal s = is_signal_source(a.file) && a.file.find(".h5:") != std::string::npos
+                 ? read_h5md_signal(a.file)
+                 : read_csv_signal(a.file);
+  // The time window (seconds for signals).
+  Signal w;
+  w.source = s.source;
+  for (std::size_t k = 0; k < s.t.size(); ++k)
+    if (s.t[k] >= a.t_from && s.t[k] <= a.t_to) {
+      w.t.push_back(s.t[k]);
+      w.v.push_back(s.v[k]);
+    }
+  if (w.t.size() < 8) throw std::runtime_error(a.file + ": " + std::to_string(w.t.size()) + " samples in the window, at least 8 needed");
+  json j = {{"source", w.source}, {"analysis", a.observable}, {"samples", w.t.size()},
+            {"t_first_s", w.t.front()}, {"t_last_s", w.t.back()}};
+  std::ostringstream txt;
+  char buf[512];
+  txt << "# " << w.source << ": " << a.observable << " of " << w.t.size() << " samples, t in ["
+      << w.t.front() << ", " << w.t.back() << "] s\n";
+  if (a.observable == "pdf") {
+    const obs::SignalPdf p = obs::signal_pdf(w.v, a.signal_bins);
+    j["edges"] = p.edges;
+    j["density"] = p.density;
+    for (const obs::DistributionFit* f : {&p.gaussian, &p.exponential}) {
+      json e = {{"log_likelihood_per_sample", f->log_likelihood}, {"ks_distance", f->ks_distance}};
+      for (std::size_t q = 0; q < f->names.size(); ++q) e[f->names[q]] = f->values[q];
+      j[f->law] = e;
+      std::snprintf(buf, sizeof buf, "# %-11s %s = %.6g, %s = %.6g; log-likelihood/sample %.5f, KS distance %.4f\n",
+                    f->law.c_str(), f->names[0].c_str(), f->values[0], f->names[1].c_str(),
+                    f->values[1], f->log_likelihood, f->ks_distance);
+      txt << buf;
+    }
+    std::snprintf(buf, sizeof buf, "# KS distance scale 1/sqrt(n) = %.4f\n#   lo          hi     density\n",
+                  1.0 / std::sqrt(static_cast<double>(p.samples)));
+    txt << buf;
+    for (std::size_t k = 0; k < p.density.size(); ++k) {
+      std::snprintf(buf, sizeof buf, "%10.5g %10.5g %10.5g\n", p.edges[k], p.edges[k + 1], p.density[k]);
+      txt << buf;
+    }
+  } else {
+    const double dt = (w.t.back() - w.t.front()) / static_cast<double>(w.t.size() - 1);
+    for (std::size_t k = 1; k < w.t.size(); ++k)
+      if (std::abs(w.t[k] - w.t[k - 1] - dt) > 1e-6 * dt)
+        throw std::runtime_error(a.file + ": the wavelet transform needs equally spaced samples; sample " +
+                                 std::to_string(k) + " is off the spacing " + std::to_string(dt) + " s");
+    obs::CwtOptions o;
+    o.omega0 = a.omega0;
+    o.periods = a.periods;
+    o.period_min = a.period_min;
+    o.period_max = a.period_max;
+    const obs::CwtResult r = obs::morlet_cwt(w.v, dt, w.t.front(), o);
+    const std::size_t stride = std::max<std::size_t>(1, (r.time.size() + a.max_times - 1) / a.max_times);
+    std::vector<double> times;
+    for (std::size_t k = 0; k < r.time.size(); k += stride) times.push_back(r.time[k]);
+    json map = json::array();
+    for (std::size_t q = 0; q < r.period.size(); ++q) {
+      std::vector<double> row;
+      for (std::size_t k = 0; k < r.time.size(); k += stride) row.push_back(r.at(q, k));
+      map.push_back(row);
+    }
+    j["omega0"] = a.omega0;
+    j["dt_s"] = dt;
+    j["periods_s"] = r.period;
+    j["scales_s"] = r.scale;
+    j["times_s"] = times;
+    j["time_stride"] = stride;
+    j["modulus"] = map;
+    j["coi_period_s"] = r.coi;
+    j["ridge_time"] = r.time;
+    j["ridge_period"] = r.ridge_period;
+    txt << "# Morlet w0 = " << a.omega0 << ", " << r.period.size() << " periods in [" << r.period.front()
+        << ", " << r.period.back() << "] s; ridge (period of maximum modulus) against time,\n"
+        << "# '*' where that period lies inside the cone of influence\n#        t [s]   period [s]\n";
+    const std::size_t step = std::max<std::size_t>(1, r.time.size() / 50);
+    for (std::size_t k = 0; k < r.time.size(); k += step) {
+      std::snprintf(buf, sizeof buf, "%14.6g %12.6g%s\n", r.time[k], r.ridge_period[k],
+                    r.ridge_period[k] > r.coi[k] ? " *" : "");
+      txt << buf;
+    }
+  }
+  print(j, a.json_out, txt.str());
+}
 
 
 json estimates(const std::vector<obs::Estimate>& v) {
@@ -143,14 +325,16 @@ std::vector<std::size_t> select_frames(const H5mdTrajectory& t, const AnalyzeArg
   return out;
 }
 
-void print(const json& j, bool as_json, const std::string& text) {
-  if (as_json)
-    std::cout << j.dump(2) << "\n";
-  else
-    std::cout << text;
-}
-
 void analyze(const AnalyzeArgs& a) {
+  if (is_signal_source(a.file)) {
+    if (a.observable != "pdf" && a.observable != "cwt")
+      throw std::runtime_error("a signal (" + a.file + ") takes pdf or cwt, not '" + a.observable + "'");
+    analyze_signal(a);
+    return;
+  }
+  if (a.observable == "cwt")
+    throw std::runtime_error("cwt analyses a signal: give FILE.csv or FILE.h5:OBSERVABLE[k], e.g. " +
+                             a.file + ":wall_top/P_star_az[2]");
   if (a.observable == "free_times" || a.observable == "free_time")
     throw std::runtime_error(
         "free times are on-line only: they need every collision, which a trajectory file does not "
@@ -354,21 +538,32 @@ void add_analyze_command(CLI::App& app) {
   auto args = std::make_shared<AnalyzeArgs>();
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Off-line observables of an H5MD trajectory (profiles, pdf, q6, msd, mixing, sk)");
-  cmd->add_option("file", args->file, "trajectory.h5 written by `granular run --out`")->required();
+  cmd->add_option("file", args->file,
+                  "trajectory.h5 written by `granular run --out`; or a signal: FILE.csv (header, "
+                  "then time [s], value) or FILE.h5:OBSERVABLE[k] (e.g. "
+                  "trajectory.h5:wall_top/P_star_az[2])")
+      ->required();
   cmd->add_option("observable", args->observable,
-                  "profiles | pdf | q6 | msd | mixing | sk (free times: on-line only)")
+                  "trajectory: profiles | pdf | q6 | msd | mixing | sk (free times: on-line only); "
+                  "signal: pdf | cwt")
       ->required();
   cmd->add_option("--layers", args->layers, "Layers along z (profiles, pdf, mixing)")->capture_default_str();
   cmd->add_option("--cutoff", args->cutoff, "Q6 bond cutoff in sigma")->capture_default_str();
   cmd->add_option("--max-lag", args->max_lag, "MSD lags in frames (default frames/4)");
   cmd->add_option("--modes", args->modes, "S(k_z): modes k = 2 pi m / L_z, m = 1..M")->capture_default_str();
-  cmd->add_option("--from", args->t_from, "First frame time t*");
-  cmd->add_option("--to", args->t_to, "Last frame time t*");
+  cmd->add_option("--from", args->t_from, "First frame time t* (signals: first sample time in s)");
+  cmd->add_option("--to", args->t_to, "Last frame time t* (signals: last sample time in s)");
   cmd->add_option("--range", args->velocity_range, "PDF range [-r, r]")->capture_default_str();
   cmd->add_option("--bins", args->bins, "PDF bins (odd)")->capture_default_str();
   cmd->add_option("--tracer-slab", args->tracer_slab,
                   "msd: tracers are the grains with |z/L_z| below this at each origin (default 0.1 "
                   "between walls, all grains otherwise; 0 = all)");
+  cmd->add_option("--signal-bins", args->signal_bins, "signal pdf: bins over [min, max]")->capture_default_str();
+  cmd->add_option("--periods", args->periods, "cwt: Fourier periods, geometric")->capture_default_str();
+  cmd->add_option("--period-min", args->period_min, "cwt: smallest period [s] (default 4 dt)");
+  cmd->add_option("--period-max", args->period_max, "cwt: largest period [s] (default duration / 3)");
+  cmd->add_option("--omega0", args->omega0, "cwt: Morlet centre frequency")->capture_default_str();
+  cmd->add_option("--max-times", args->max_times, "cwt --json: modulus map columns at most")->capture_default_str();
   cmd->add_flag("--json", args->json_out, "JSON output");
   cmd->callback([args] { analyze(*args); });
 }

@@ -15,6 +15,8 @@ add_library(granular_core STATIC
   observables/free_times.cpp
   observables/structure_factor.cpp
   observables/wall_stress.cpp
+  observables/wavelet.cpp
+  observables/signal_pdf.cpp
 )
 add_library(granular::core ALIAS granular_core)
 target_include_directories(granular_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -59,3 +59,8 @@ set_tests_properties(cli_analyze_bounded_msd_tracers PROPERTIES LABELS regressio
 granular_add_test(handover_test SOURCES handover_test.cpp
   LIBS granular_compare granular::io LABELS regression)
 target_compile_definitions(handover_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# analyze pdf | cwt of signals: a CSV test signal and a run's wall stress.
+add_test(NAME cli_analyze_signals
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_signal_test.sh $<TARGET_FILE:granular> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_analyze_signals PROPERTIES LABELS regression TIMEOUT 120)

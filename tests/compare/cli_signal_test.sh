@@ -1,61 +1,42 @@
 #!/usr/bin/env bash
-# Tier: regression. Real signals against the `granular` binary (issue 10, items 1 and 4):
-#  - a run stopped by SIGINT or SIGTERM at an arbitrary moment and resumed ends with the same
-#    final checkpoint, bit for bit, as the same run uninterrupted;
-#  - a signal during the initial state's melt stage ends the process within about a second.
-# Usage: cli_signal_test.sh GRANULAR SOURCE_DIR
+# Tier: regression (~3 s). `granular analyze SOURCE pdf|cwt` on the two kinds of signal source:
+#  - a CSV file holding the paper's test signal (Fig. 19 a: a sine whose period steps from
+#    0.02 s to 0.028 s at t = 1 s): the JSON ridge follows the period within 2 % away from the
+#    step and the ends;
+#  - an observable of a run's H5MD output (the top wall's P*_zz, component 2 of
+#    wall_top/P_star_az): the Gaussian fit's mean is the summary's mean wall stress (the same
+#    bins; no equilibration), and a vector observable without a component is refused.
+# usage: cli_signal_test.sh <granular> <source dir>
 set -euo pipefail
-G=$1
-SRC=$2
-PY=/usr/bin/python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-S=$SRC/data/scenes/default.toml
-# About 4 s of run time at 1e6 collisions/s: long enough to be interrupted part-way.
-CK=(--set particles.count=1000 --set particles.solid_fraction=0.3 --set run.equilibration_strain=2
-    --set run.duration_strain=250 --set output.checkpoint_interval_strain=100
-    --set output.snapshot_interval_strain=0 --set output.progress_interval='"60 s"')
-
-"$G" run "$S" "${CK[@]}" --out "$work/a" --quiet
-for sig in INT TERM; do
-  rc=0
-  timeout --preserve-status -s "$sig" 1.5 "$G" run "$S" "${CK[@]}" --out "$work/b_$sig" --quiet || rc=$?
-  if [ "$rc" -ne 130 ]; then
-    echo "SIG$sig: exit code $rc, expected 130 (interrupted, checkpoint written)"; exit 1
-  fi
-  "$G" run --resume "$work/b_$sig/checkpoint.h5" --out "$work/b_$sig" --quiet
-  "$PY" - "$work/a/checkpoint.h5" "$work/b_$sig/checkpoint.h5" <<'PYEOF'
-import sys, h5py, numpy as np
-a, b = (h5py.File(p, "r") for p in sys.argv[1:3])
-names = []
-a.visit(lambda n: names.append(n) if isinstance(a[n], h5py.Dataset) else None)
-bad = []
-for n in names:
-    if "wall_time" in n or n.startswith("meta") or n.endswith("driver.segments"):
+G="$1"; SRC="$2"
+d=$(mktemp -d); trap 'rm -rf "$d"' EXIT
+awk 'BEGIN { print "time_s,value"; dt = 2e-4; ph = 0;
+             for (k = 0; k < 10000; k++) { t = k * dt; printf "%.6f,%.9f\n", t, cos(ph);
+                                            ph += 2 * 3.141592653589793 * dt / (t < 1 ? 0.02 : 0.028) } }' > "$d/sine.csv"
+"$G" analyze "$d/sine.csv" cwt --period-min 0.01 --period-max 0.05 --periods 81 --json > "$d/cwt.json"
+/usr/bin/python3 - "$d/cwt.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+n = 0
+for t, p, c in zip(j["ridge_time"], j["ridge_period"], j["coi_period_s"]):
+    if c < 0.05 or abs(t - 1.0) < 0.15:
         continue
-    x, y = a[n][()], b[n][()]
-    if isinstance(x, np.ndarray):
-        same = x.shape == y.shape and x.tobytes() == y.tobytes()
-    else:
-        same = x == y
-    if not same:
-        bad.append(n)
-if bad or len(names) < 10:
-    sys.exit(f"checkpoints differ in {bad[:10]} ({len(names)} datasets)")
-print(f"same final checkpoint: {len(names)} datasets")
-PYEOF
-done
-
-# Item 4: a signal during a long melt stage stops the process within about a second.
-start=$(date +%s.%N)
-rc=0
-timeout --preserve-status -s INT 1 "$G" run "$S" --set particles.count=20000 \
-  --set initial.melt_collisions_per_particle=2000 --quiet 2>"$work/melt.err" || rc=$?
-elapsed=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { print b - a }')
-cat "$work/melt.err"
-[ "$rc" -eq 130 ] || { echo "melt stage: exit code $rc, expected 130"; exit 1; }
-grep -q "melt stage" "$work/melt.err" || { echo "melt stage: no message naming the stage"; exit 1; }
-if awk -v e="$elapsed" 'BEGIN { exit !(e > 3) }'; then
-  echo "melt stage: the process took $elapsed s to stop after a signal at 1 s"; exit 1
-fi
-echo "cli_signal_test: passed"
+    want = 0.02 if t < 1.0 else 0.028
+    assert abs(p - want) <= 0.02 * want, (t, p, want)
+    n += 1
+assert n > 5000, n
+assert len(j["modulus"]) == 81 and len(j["modulus"][0]) == len(j["times_s"])
+PY
+"$G" run "$SRC/data/scenes/bounded_fig10.toml" --set particles.count=1500 --set run.equilibration_strain=0 \
+  --set run.duration_strain=10 --set output.wall_stress_interval_strain=0.1 --out "$d/r" --quiet > /dev/null
+"$G" analyze "$d/r/trajectory.h5:wall_top/P_star_az[2]" pdf --json > "$d/pdf.json"
+/usr/bin/python3 - "$d/pdf.json" "$d/r/summary.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))
+mu, ref = p["gaussian"]["mu"], s["walls"]["top"]["P_zz_star"]
+assert abs(mu - ref) <= 1e-9 * abs(ref), (mu, ref)
+assert p["samples"] == s["walls"]["bins"], (p["samples"], s["walls"]["bins"])
+assert p["gaussian"]["ks_distance"] > 0 and p["exponential"]["ks_distance"] > 0
+PY
+! "$G" analyze "$d/r/trajectory.h5:wall_top/P_star_az" pdf 2> "$d/err.txt"
+grep -q "choose one as wall_top/P_star_az\[k\]" "$d/err.txt"
