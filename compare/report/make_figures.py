@@ -210,10 +210,70 @@ def bounded_projections(bounded, save):
     save(fig, "fig12_yz_projections.png")
 
 
+def bounded_stress_pdf(bounded, save):
+    """Figs. 16-18: PDF of the top wall's P*_zz with its Gaussian and exponential fits."""
+    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("wall_stress_pdf")]
+    if not runs:
+        return
+    cols = min(3, len(runs))
+    rows = (len(runs) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.6 * rows), squeeze=False)
+    for ax in list(axes.flat)[len(runs):]:
+        ax.axis("off")
+    for ax, (key, r) in zip(axes.flat, runs):
+        p = r["arrays"]["wall_stress_pdf"]
+        e = p["edges"]
+        c = [0.5 * (a + b) for a, b in zip(e[:-1], e[1:])]
+        ax.plot(c, p["density"], "ko", ms=3, label="simulation (%d bins of P*)" % p["samples"])
+        g, x = p["gaussian"], p["exponential"]
+        fine = [e[0] + (e[-1] - e[0]) * i / 200.0 for i in range(201)]
+        ax.plot(fine, [math.exp(-0.5 * ((v - g["mu"]) / g["sigma"]) ** 2) /
+                       (g["sigma"] * math.sqrt(2 * math.pi)) for v in fine], "b-", lw=1,
+                label="Gaussian, KS D = %.3f" % g["ks_distance"])
+        ax.plot(fine, [math.exp(-(v - x["x0"]) / x["mean_excess"]) / x["mean_excess"]
+                       for v in fine], "r--", lw=1,
+                label="exponential, KS D = %.3f" % x["ks_distance"])
+        ax.set_yscale("log")
+        shown = [v for v in p["density"] if v > 0]
+        ax.set_ylim(min(shown) / 3.0, max(shown) * 3.0)
+        ax.set_xlabel("top wall P*_zz")
+        ax.set_ylabel("PDF")
+        ax.set_title(run_label(r), fontsize=7)
+        ax.legend(fontsize=6)
+    fig.suptitle("Figs. 16-18: PDF of the wall stress with maximum-likelihood fits")
+    save(fig, "fig18_wall_stress_pdf.png")
+
+
+def bounded_stress_cwt(bounded, save):
+    """Fig. 19: Morlet modulus of the top wall's P*_zz, period against time, cone of influence."""
+    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("wall_stress_cwt")]
+    if not runs:
+        return
+    cols = min(3, len(runs))
+    rows = (len(runs) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.6 * rows), squeeze=False)
+    for ax, (key, r) in zip(axes.flat, runs):
+        w = r["arrays"]["wall_stress_cwt"]
+        m = ax.pcolormesh(w["times"], w["periods"], w["modulus"], shading="nearest", cmap="viridis")
+        ax.plot(w["times"], w["coi_period"], "w--", lw=0.8)
+        ax.plot(w["times"], w["ridge_period"], "r.", ms=0.8)
+        ax.set_yscale("log")
+        ax.set_ylim(w["periods"][0], w["periods"][-1])
+        ax.set_xlabel("t*")
+        ax.set_ylabel("Fourier period (t*)")
+        ax.set_title(run_label(r), fontsize=7)
+        fig.colorbar(m, ax=ax, label="|C(a, b)|")
+    for ax in list(axes.flat)[len(runs):]:
+        ax.axis("off")
+    fig.suptitle("Fig. 19: Morlet modulus of the top wall's P*_zz (dashed: cone of influence, "
+                 "red: ridge)")
+    save(fig, "fig19_wall_stress_cwt.png")
+
+
 def bounded_figures(bounded, save):
     """The Sec. IV figures of the runs between walls."""
     for draw in (bounded_profiles, bounded_light_profiles, bounded_structure, bounded_wall_signal,
-                 bounded_projections):
+                 bounded_projections, bounded_stress_pdf, bounded_stress_cwt):
         draw(bounded, save)
 
 

@@ -268,6 +268,8 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
        "Figs. 10-13: layering between the walls (centre density, S(k_z)) and Q6 sqrt(N_b)(t)"},
       {"fig12_yz_projections.png", "Figs. 12 and 14: yz projections of the final states"},
       {"fig14_wall_stress.png", "Figs. 10 a and 14: wall stress P*(t) of both walls from the start"},
+      {"fig18_wall_stress_pdf.png", "Figs. 16-18: PDF of the top wall's P*_zz with Gaussian and exponential fits"},
+      {"fig19_wall_stress_cwt.png", "Fig. 19: Morlet wavelet modulus of the top wall's P*_zz"},
   };
   int figs = 0;
   for (const auto& [file, caption] : kFigures) {

@@ -15,7 +15,9 @@
 #include "sim/core/observables/mixing.hpp"
 #include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
+#include "sim/core/observables/signal_pdf.hpp"
 #include "sim/core/observables/wall_stress.hpp"
+#include "sim/core/observables/wavelet.hpp"
 #include "sim/core/walls.hpp"
 #include "theory/diffusion.hpp"
 #include "theory/drift_diffusion.hpp"
@@ -159,6 +161,19 @@ class WallSignalObserver : public core::Observer {
     }
     return j;
   }
+  /// The production part of the top wall's P*_zz (bins ending after `start`), unaveraged.
+  [[nodiscard]] std::vector<double> top_normal_stress(double start, double* first_time) const {
+    const auto& t = stress_.series().at("t");
+    const auto& p = stress_.series().at("P_zz_top");
+    std::vector<double> out;
+    for (std::size_t k = 0; k < t.size(); ++k)
+      if (t[k] - 0.5 * stress_.bin() >= start - 1e-9 * std::max(1.0, start)) {
+        if (out.empty()) *first_time = t[k];
+        out.push_back(p[k]);
+      }
+    return out;
+  }
+  [[nodiscard]] double bin() const { return stress_.bin(); }
   [[nodiscard]] json projection() const {
     std::vector<double> y, z;
     for (const auto& p : final_yz_) {
@@ -206,6 +221,10 @@ constexpr double kStructureKMax = 12.0;
 constexpr double kPeakKLo = 4.0, kPeakKHi = 10.0;
 /// Bins of the centre-density profile between walls [sigma].
 constexpr double kCentreBin = 0.05;
+/// The wall-stress PDF's bins and the Morlet map's periods and time columns in a run record.
+constexpr std::size_t kSignalPdfBins = 40;
+constexpr std::size_t kCwtPeriods = 48;
+constexpr std::size_t kCwtTimes = 400;
 /// The wall-stress signal of a run record keeps at most this many (averaged) bins.
 constexpr std::size_t kWallSignalPoints = 1500;
 }  // namespace
@@ -394,6 +413,50 @@ json light_profiles_against_eq25(const core::Scene& scene, const core::Box& box,
 
 }  // namespace
 
+namespace {
+/// Figs. 16-19: the PDF of the top wall's P*_zz over production with its Gaussian and exponential
+/// fits, and its Morlet transform (periods from 4 bins to a third of production, times thinned
+/// to at most kCwtTimes columns), in reduced time t*.
+void signal_analysis(const WallSignalObserver& w, double t_eq, json& arrays) {
+  double t0 = 0.0;
+  const std::vector<double> p = w.top_normal_stress(t_eq, &t0);
+  try {
+    const obs::SignalPdf pdf = obs::signal_pdf(p, kSignalPdfBins);
+    json j = {{"edges", pdf.edges}, {"density", pdf.density}, {"samples", pdf.samples}};
+    for (const obs::DistributionFit* f : {&pdf.gaussian, &pdf.exponential}) {
+      json e = {{"log_likelihood_per_sample", f->log_likelihood}, {"ks_distance", f->ks_distance}};
+      for (std::size_t q = 0; q < f->names.size(); ++q) e[f->names[q]] = f->values[q];
+      j[f->law] = e;
+    }
+    arrays["wall_stress_pdf"] = j;
+  } catch (const std::invalid_argument&) {
+    // fewer than 2 bins, or a constant signal: no PDF
+  }
+  const double duration = w.bin() * static_cast<double>(p.size());
+  if (p.size() < 32) return;
+  obs::CwtOptions o;
+  o.period_min = 4.0 * w.bin();
+  o.period_max = duration / 3.0;
+  o.periods = kCwtPeriods;
+  const obs::CwtResult r = obs::morlet_cwt(p, w.bin(), t0, o);
+  const std::size_t stride = std::max<std::size_t>(1, (r.time.size() + kCwtTimes - 1) / kCwtTimes);
+  std::vector<double> times, coi, ridge;
+  for (std::size_t k = 0; k < r.time.size(); k += stride) {
+    times.push_back(r.time[k]);
+    coi.push_back(r.coi[k]);
+    ridge.push_back(r.ridge_period[k]);
+  }
+  json map = json::array();
+  for (std::size_t q = 0; q < r.period.size(); ++q) {
+    std::vector<double> row;
+    for (std::size_t k = 0; k < r.time.size(); k += stride) row.push_back(r.at(q, k));
+    map.push_back(row);
+  }
+  arrays["wall_stress_cwt"] = {{"periods", r.period}, {"times", times}, {"modulus", map},
+                               {"coi_period", coi}, {"ridge_period", ridge}, {"omega0", o.omega0}};
+}
+}  // namespace
+
 json RunAnalysis::record(const std::string& summary_json) const {
   const Impl& m = *impl_;
   const json s = json::parse(summary_json);
@@ -548,6 +611,7 @@ json RunAnalysis::record(const std::string& summary_json) const {
       arrays["yz_projection"] = m.wall_signal->projection();
       arrays["yz_projection"]["ly"] = m.box.length[1];
       arrays["yz_projection"]["lz"] = m.box.length[core::kGradient];
+      signal_analysis(*m.wall_signal, m.t_eq, arrays);
     }
   }
 

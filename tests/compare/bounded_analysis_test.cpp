@@ -97,6 +97,17 @@ TEST(BoundedAnalysis, CentreDensityHoldsEveryGrainAndTheWallObservablesAreMeasur
     const double summary = rec.at("summary").at("walls").at(side).at("P_zz_star").get<double>();
     EXPECT_NEAR(sum / static_cast<double>(n), summary, 1e-9 * summary) << side;
   }
+  // The PDF and the Morlet map of the top wall's P*_zz cover the same production bins: the
+  // Gaussian fit's mean is the summary's mean stress.
+  const json& pdf = rec.at("arrays").at("wall_stress_pdf");
+  EXPECT_EQ(pdf.at("samples").get<int>(), 80);
+  const double top = rec.at("summary").at("walls").at("top").at("P_zz_star").get<double>();
+  EXPECT_NEAR(pdf.at("gaussian").at("mu").get<double>(), top, 1e-9 * top);
+  const json& cwt = rec.at("arrays").at("wall_stress_cwt");
+  EXPECT_EQ(cwt.at("periods").size(), 48u);
+  EXPECT_EQ(cwt.at("modulus").size(), 48u);
+  EXPECT_EQ(cwt.at("modulus")[0].size(), cwt.at("times").size());
+  EXPECT_NEAR(cwt.at("times")[0].get<double>(), 5.125, 1e-12);  // the first production bin
   // The projection holds every grain, inside the gap.
   const auto pz = rec.at("arrays").at("yz_projection").at("z").get<std::vector<double>>();
   ASSERT_EQ(pz.size(), 1500u);
