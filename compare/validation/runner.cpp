@@ -543,23 +543,24 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
   // Phases: a run that starts from another run's state waits until that run is recorded.
   std::vector<RunJob*> pending = to_run;
   while (!pending.empty() && !stop) {
-    std::vector<RunJob*> later;
-    phase.clear();
+    std::vector<RunJob*> ready, later;
     for (RunJob* j : pending) {
-      const bool ready = j->from_key.empty() || records.count(j->from_key) != 0;
-      (ready ? phase : later).push_back(j);
+      const bool go = j->from_key.empty() || records.count(j->from_key) != 0;
+      (go ? ready : later).push_back(j);
     }
-    // A source that failed fails its followers; they stay uncached and are retried next time.
-    std::vector<RunJob*> runnable;
-    for (RunJob* j : phase) {
+    if (ready.empty()) break;  // unreachable: select_cases adds every source, keys have no loops
+    // A source that failed fails its followers (and theirs, in the next phase); they stay
+    // uncached and are retried next time.
+    phase.clear();
+    for (RunJob* j : ready) {
       if (!j->from_key.empty() && records.at(j->from_key).contains("error")) {
         records[j->key] = {{"error", "the run it starts from (" + j->from_key + ") failed"}};
         continue;
       }
-      runnable.push_back(j);
+      phase.push_back(j);
     }
-    phase = runnable;
-    if (phase.empty() && !later.empty()) break;  // unreachable: select_cases adds every source
+    pending = later;
+    if (phase.empty()) continue;
     next = 0;
     if (jobs == 1 || phase.size() <= 1) {
       worker();
@@ -568,7 +569,6 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
       for (int j = 0; j < std::min<int>(jobs, static_cast<int>(phase.size())); ++j) threads.emplace_back(worker);
       for (auto& t : threads) t.join();
     }
-    pending = later;
   }
   result.runs_executed = finished;
   result.interrupted = stop;

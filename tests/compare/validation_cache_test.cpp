@@ -145,14 +145,14 @@ TEST_F(ValidationCache, SharedRunsCachedCasesAndResume) {
 }
 
 /// A cooling gas in a periodic box (no shear: its state can be handed over), restitution e.
-std::string cooling_case(double e, const std::string& extra) {
+std::string cooling_case(double e, const std::string& extra, int count = 64) {
   std::ostringstream s;
   s << "version = 1\ndescription = \"chain test\"\nsuite = \"quick\"\n" << extra << R"(
 [scene]
 version = 1
 seed = 5
 [scene.particles]
-count = 64
+count = )" << count << R"(
 diameter = "1 mm"
 density = "2500 kg/m^3"
 solid_fraction = 0.2
@@ -220,6 +220,16 @@ TEST_F(ValidationCache, AChainedRunStartsFromItsSourceAndFollowsItsChanges) {
   const SuiteResult r4 = run_suite(o, log);
   EXPECT_EQ(r4.runs_executed, 2);
   EXPECT_EQ(find(r4, "next").measured.value, find(r3, "next").measured.value);  // bit for bit
+
+  // A follower that cannot take its source's state (another N) fails naming the mismatch, and
+  // the follower of that follower fails because its source did.
+  put("mid", cooling_case(0.9, "start_from = \"src\"\n", 65));
+  put("last", cooling_case(0.9, "start_from = \"mid\"\n"));
+  const SuiteResult r5 = run_suite(o, log);
+  EXPECT_EQ(find(r5, "mid").status, "ERROR");
+  EXPECT_NE(find(r5, "mid").note.find("initial.from"), std::string::npos) << find(r5, "mid").note;
+  EXPECT_EQ(find(r5, "last").status, "ERROR");
+  EXPECT_NE(find(r5, "last").note.find("starts from"), std::string::npos) << find(r5, "last").note;
 }
 
 TEST_F(ValidationCache, UnknownOnlyNameAndBadCaseFileFailBeforeAnythingRuns) {
