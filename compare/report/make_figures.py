@@ -85,8 +85,7 @@ def bounded_profiles(bounded, save):
             continue
         lz = p["lz"]
         z = [x / lz for x in p["z"]]
-        info = r["scene_info"]
-        lab = "phi = %g, e0 = %g, N = %d" % (info["solid_fraction"], info["e0"], info["n_particles"])
+        lab = run_label(r)
         axes[0].errorbar(z, nan_none(p["solid_fraction"]["mean"]),
                          yerr=nan_none(p["solid_fraction"]["error"]), fmt="o-", ms=3, lw=0.8,
                          label=lab)
@@ -106,7 +105,7 @@ def bounded_profiles(bounded, save):
 
 def bounded_light_profiles(bounded, save):
     """Fig. 10 c: light-particle fraction across the gap against the drift-diffusion Eq. 25."""
-    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("mixing_theory")]
+    runs = runs_with(bounded, "mixing_theory")
     if not runs:
         return
     fig, ax = plt.subplots(1, 1, figsize=(6, 4.2))
@@ -128,14 +127,13 @@ def bounded_light_profiles(bounded, save):
 
 def bounded_structure(bounded, save):
     """Figs. 10-13: layering between the walls (centre density, S(k_z)) and Q6 sqrt(N_b)(t)."""
-    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("structure_factor")]
+    runs = runs_with(bounded, "structure_factor")
     if not runs:
         return
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
     for n, (key, r) in enumerate(runs):
         a = r["arrays"]
-        info = r["scene_info"]
-        lab = "phi = %g, e0 = %g, N = %d" % (info["solid_fraction"], info["e0"], info["n_particles"])
+        lab = run_label(r)
         c = a.get("centre_density")
         if c and c.get("samples"):
             z = [x / c["lz"] for x in c["z"]]
@@ -161,6 +159,22 @@ def bounded_structure(bounded, save):
     save(fig, "fig12_bounded_structure.png")
 
 
+def runs_with(bounded, array):
+    """The bounded runs whose records hold `array`, by key."""
+    return [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get(array)]
+
+
+def panel_grid(n, width, height):
+    """A figure of n panels, three per row, and its first n axes (the spare ones hidden)."""
+    cols = min(3, n)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows), squeeze=False)
+    axes = list(axes.flat)
+    for ax in axes[n:]:
+        ax.axis("off")
+    return fig, axes[:n]
+
+
 def run_label(r):
     info = r["scene_info"]
     return "phi = %g, e0 = %g, N = %d" % (info["solid_fraction"], info["e0"], info["n_particles"])
@@ -168,7 +182,7 @@ def run_label(r):
 
 def bounded_wall_signal(bounded, save):
     """Figs. 10 a and 14: the wall-stress signal P*(t) of both walls from t = 0."""
-    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("wall_signal")]
+    runs = runs_with(bounded, "wall_signal")
     if not runs:
         return
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
@@ -193,7 +207,7 @@ def bounded_wall_signal(bounded, save):
 
 def bounded_projections(bounded, save):
     """Figs. 12 and 14: the grains' final positions projected on the y-z plane."""
-    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("yz_projection")]
+    runs = runs_with(bounded, "yz_projection")
     if not runs:
         return
     fig, axes = plt.subplots(1, len(runs), figsize=(max(7.0, 3.6 * len(runs)), 4.6), squeeze=False)
@@ -212,15 +226,11 @@ def bounded_projections(bounded, save):
 
 def bounded_stress_pdf(bounded, save):
     """Figs. 16-18: PDF of the top wall's P*_zz with its Gaussian and exponential fits."""
-    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("wall_stress_pdf")]
+    runs = runs_with(bounded, "wall_stress_pdf")
     if not runs:
         return
-    cols = min(3, len(runs))
-    rows = (len(runs) + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.6 * rows), squeeze=False)
-    for ax in list(axes.flat)[len(runs):]:
-        ax.axis("off")
-    for ax, (key, r) in zip(axes.flat, runs):
+    fig, axes = panel_grid(len(runs), 4.4, 3.6)
+    for ax, (key, r) in zip(axes, runs):
         p = r["arrays"]["wall_stress_pdf"]
         e = p["edges"]
         c = [0.5 * (a + b) for a, b in zip(e[:-1], e[1:])]
@@ -246,13 +256,11 @@ def bounded_stress_pdf(bounded, save):
 
 def bounded_stress_cwt(bounded, save):
     """Fig. 19: Morlet modulus of the top wall's P*_zz, period against time, cone of influence."""
-    runs = [(k, r) for k, r in sorted(bounded.items()) if r.get("arrays", {}).get("wall_stress_cwt")]
+    runs = runs_with(bounded, "wall_stress_cwt")
     if not runs:
         return
-    cols = min(3, len(runs))
-    rows = (len(runs) + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.6 * rows), squeeze=False)
-    for ax, (key, r) in zip(axes.flat, runs):
+    fig, axes = panel_grid(len(runs), 4.6, 3.6)
+    for ax, (key, r) in zip(axes, runs):
         w = r["arrays"]["wall_stress_cwt"]
         m = ax.pcolormesh(w["times"], w["periods"], w["modulus"], shading="nearest", cmap="viridis")
         ax.plot(w["times"], w["coi_period"], "w--", lw=0.8)
@@ -263,8 +271,6 @@ def bounded_stress_cwt(bounded, save):
         ax.set_ylabel("Fourier period (t*)")
         ax.set_title(run_label(r), fontsize=7)
         fig.colorbar(m, ax=ax, label="|C(a, b)|")
-    for ax in list(axes.flat)[len(runs):]:
-        ax.axis("off")
     fig.suptitle("Fig. 19: Morlet modulus of the top wall's P*_zz (dashed: cone of influence, "
                  "red: ridge)")
     save(fig, "fig19_wall_stress_cwt.png")
