@@ -16,12 +16,13 @@
 #include <sstream>
 
 #include "compare/cli/commands.hpp"
+#include "compare/signal_json.hpp"
 #include "sim/core/observables/bond_order.hpp"
 #include "sim/core/observables/displacement.hpp"
 #include "sim/core/observables/layer_profiles.hpp"
 #include "sim/core/observables/mixing.hpp"
-#include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/signal_pdf.hpp"
+#include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
 #include "sim/core/observables/wavelet.hpp"
 #include "sim/io/hdf5.hpp"
@@ -145,9 +146,7 @@ Signal read_h5md_signal(const std::string& spec) {
 
 /// pdf | cwt of a signal.
 void analyze_signal(const AnalyzeArgs& a) {
-  Signal s = is_signal_source(a.file) && a.file.find(".h5:") != std::string::npos
-                 ? read_h5md_signal(a.file)
-                 : read_csv_signal(a.file);
+  Signal s = a.file.find(".h5:") != std::string::npos ? read_h5md_signal(a.file) : read_csv_signal(a.file);
   // The time window (seconds for signals).
   Signal w;
   w.source = s.source;
@@ -165,12 +164,8 @@ void analyze_signal(const AnalyzeArgs& a) {
       << w.t.front() << ", " << w.t.back() << "] s\n";
   if (a.observable == "pdf") {
     const obs::SignalPdf p = obs::signal_pdf(w.v, a.signal_bins);
-    j["edges"] = p.edges;
-    j["density"] = p.density;
+    j.update(compare::signal_pdf_json(p));
     for (const obs::DistributionFit* f : {&p.gaussian, &p.exponential}) {
-      json e = {{"log_likelihood_per_sample", f->log_likelihood}, {"ks_distance", f->ks_distance}};
-      for (std::size_t q = 0; q < f->names.size(); ++q) e[f->names[q]] = f->values[q];
-      j[f->law] = e;
       std::snprintf(buf, sizeof buf, "# %-11s %s = %.6g, %s = %.6g; log-likelihood/sample %.5f, KS distance %.4f\n",
                     f->law.c_str(), f->names[0].c_str(), f->values[0], f->names[1].c_str(),
                     f->values[1], f->log_likelihood, f->ks_distance);
@@ -195,22 +190,14 @@ void analyze_signal(const AnalyzeArgs& a) {
     o.period_min = a.period_min;
     o.period_max = a.period_max;
     const obs::CwtResult r = obs::morlet_cwt(w.v, dt, w.t.front(), o);
-    const std::size_t stride = std::max<std::size_t>(1, (r.time.size() + a.max_times - 1) / a.max_times);
-    std::vector<double> times;
-    for (std::size_t k = 0; k < r.time.size(); k += stride) times.push_back(r.time[k]);
-    json map = json::array();
-    for (std::size_t q = 0; q < r.period.size(); ++q) {
-      std::vector<double> row;
-      for (std::size_t k = 0; k < r.time.size(); k += stride) row.push_back(r.at(q, k));
-      map.push_back(row);
-    }
+    const std::size_t stride = compare::column_stride(r.time.size(), a.max_times);
     j["omega0"] = a.omega0;
     j["dt_s"] = dt;
     j["periods_s"] = r.period;
     j["scales_s"] = r.scale;
-    j["times_s"] = times;
+    j["times_s"] = compare::every(r.time, stride);
     j["time_stride"] = stride;
-    j["modulus"] = map;
+    j["modulus"] = compare::modulus_map(r, stride);
     j["coi_period_s"] = r.coi;
     j["ridge_time"] = r.time;
     j["ridge_period"] = r.ridge_period;

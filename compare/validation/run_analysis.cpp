@@ -15,13 +15,12 @@
 #include "sim/core/observables/mixing.hpp"
 #include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
-#include "sim/core/observables/signal_pdf.hpp"
 #include "sim/core/observables/wall_stress.hpp"
-#include "sim/core/observables/wavelet.hpp"
 #include "sim/core/walls.hpp"
 #include "theory/diffusion.hpp"
 #include "theory/drift_diffusion.hpp"
 #include "theory/radial_distribution.hpp"
+#include "compare/signal_json.hpp"
 #include "compare/validation/json_number.hpp"
 
 namespace granular::compare::validation {
@@ -421,14 +420,7 @@ void signal_analysis(const WallSignalObserver& w, double t_eq, json& arrays) {
   double t0 = 0.0;
   const std::vector<double> p = w.top_normal_stress(t_eq, &t0);
   try {
-    const obs::SignalPdf pdf = obs::signal_pdf(p, kSignalPdfBins);
-    json j = {{"edges", pdf.edges}, {"density", pdf.density}, {"samples", pdf.samples}};
-    for (const obs::DistributionFit* f : {&pdf.gaussian, &pdf.exponential}) {
-      json e = {{"log_likelihood_per_sample", f->log_likelihood}, {"ks_distance", f->ks_distance}};
-      for (std::size_t q = 0; q < f->names.size(); ++q) e[f->names[q]] = f->values[q];
-      j[f->law] = e;
-    }
-    arrays["wall_stress_pdf"] = j;
+    arrays["wall_stress_pdf"] = signal_pdf_json(obs::signal_pdf(p, kSignalPdfBins));
   } catch (const std::invalid_argument&) {
     // fewer than 2 bins, or a constant signal: no PDF
   }
@@ -439,21 +431,13 @@ void signal_analysis(const WallSignalObserver& w, double t_eq, json& arrays) {
   o.period_max = duration / 3.0;
   o.periods = kCwtPeriods;
   const obs::CwtResult r = obs::morlet_cwt(p, w.bin(), t0, o);
-  const std::size_t stride = std::max<std::size_t>(1, (r.time.size() + kCwtTimes - 1) / kCwtTimes);
-  std::vector<double> times, coi, ridge;
-  for (std::size_t k = 0; k < r.time.size(); k += stride) {
-    times.push_back(r.time[k]);
-    coi.push_back(r.coi[k]);
-    ridge.push_back(r.ridge_period[k]);
-  }
-  json map = json::array();
-  for (std::size_t q = 0; q < r.period.size(); ++q) {
-    std::vector<double> row;
-    for (std::size_t k = 0; k < r.time.size(); k += stride) row.push_back(r.at(q, k));
-    map.push_back(row);
-  }
-  arrays["wall_stress_cwt"] = {{"periods", r.period}, {"times", times}, {"modulus", map},
-                               {"coi_period", coi}, {"ridge_period", ridge}, {"omega0", o.omega0}};
+  const std::size_t stride = column_stride(r.time.size(), kCwtTimes);
+  arrays["wall_stress_cwt"] = {{"periods", r.period},
+                               {"times", every(r.time, stride)},
+                               {"modulus", modulus_map(r, stride)},
+                               {"coi_period", every(r.coi, stride)},
+                               {"ridge_period", every(r.ridge_period, stride)},
+                               {"omega0", o.omega0}};
 }
 }  // namespace
 
