@@ -30,12 +30,10 @@ void require_range(double v, double lo, double hi, const std::string& key,
                    "allowed range " + range_text(lo, hi, unit) + (note.empty() ? "" : " " + note));
 }
 
-/// The wall geometry of a bounded scene against the engines' limits and the box.
-void validate_walls(const Scene& s, const Walls& w) {
+}  // namespace
+
+void validate_wall_motion(const Walls& w, double sigma) {
   namespace L = limits;
-  const double sigma = s.particles.diameter;
-  require(s.engine == EngineKind::kEdmd, "boundary.type", 0.0,
-          "\"walls\" is available for engine = \"edmd\"; the DEM engine has no walls yet");
   require_range(w.bottom_velocity, -L::kMaxWallSpeed, L::kMaxWallSpeed, "boundary.bottom_velocity",
                 "m/s");
   require_range(w.top_velocity, -L::kMaxWallSpeed, L::kMaxWallSpeed, "boundary.top_velocity",
@@ -43,6 +41,18 @@ void validate_walls(const Scene& s, const Walls& w) {
   require(w.top_velocity >= w.bottom_velocity, "boundary.top_velocity", w.top_velocity,
           "must be >= boundary.bottom_velocity (" + format_value(w.bottom_velocity) +
               " m/s): the shear rate is counted positive with u_x growing with z");
+  if (w.gap > 0.0) require_range(w.gap / sigma, 4.0, 1e5, "boundary.gap", "sigma");
+}
+
+namespace {
+
+/// The wall geometry of a bounded scene against the engines' limits and the box.
+void validate_walls(const Scene& s, const Walls& w) {
+  namespace L = limits;
+  const double sigma = s.particles.diameter;
+  require(s.engine == EngineKind::kEdmd, "boundary.type", 0.0,
+          "\"walls\" is available for engine = \"edmd\"; the DEM engine has no walls yet");
+  validate_wall_motion(w, sigma);
   // sigma_w <= sigma: the contact distance (sigma + sigma_w)/2 then fits the engine's cells.
   require_range(w.diameter / sigma, 0.1, 1.0, "boundary.wall_diameter", "sigma",
                 "(wall particles no larger than the grains)");
@@ -54,7 +64,6 @@ void validate_walls(const Scene& s, const Walls& w) {
   require_range(w.jitter_z / sigma, 0.0, 0.5, "boundary.wall_jitter_z", "sigma");
   const Vec3 L_box = s.box_lengths() / sigma;
   if (w.gap > 0.0) {
-    require_range(w.gap / sigma, 4.0, 1e5, "boundary.gap", "sigma");
     require(L_box[0] > 0.0, "particles.solid_fraction", s.particles.solid_fraction,
             "is below the wall layers' own share of the gap; raise it or widen the gap");
   }

@@ -243,4 +243,9 @@ inline constexpr double kMaxProgressInterval = 1e6;
 /// violated constraint; returns normally for a valid scene.
 void validate(const Scene& scene);
 
+/// The part of validate() that the scene parser needs before it converts durations given in
+/// strain units (the apparent shear rate follows from them): both wall speeds within
+/// limits::kMaxWallSpeed, top >= bottom, and a given gap (> 0) of 4 to 1e5 diameters `sigma`.
+void validate_wall_motion(const Walls& w, double sigma);
+
 }  // namespace granular::core

@@ -181,10 +181,6 @@ core::Walls read_walls(Section& b, const core::Scene& s) {
     w.gap = sigma / ss;
   } else {
     w.gap = b.quantity("gap", "length", 0.0);
-    // Checked here, not only in core::validate: durations in strain units need the rate.
-    if (b.has("gap") && !(w.gap / sigma >= 4.0 && w.gap / sigma <= 1e5))
-      throw SceneError(b.key("gap"), core::format_value(w.gap) + " m",
-                       "allowed range [4, 1e5] sigma (sigma = " + core::format_value(sigma) + " m)");
   }
   // Wall speeds: an apparent shear rate (symmetric walls, or a given bottom speed), or the two
   // speeds, or wall_velocity V_w for walls at -V_w and +V_w.
@@ -203,18 +199,6 @@ core::Walls read_walls(Section& b, const core::Scene& s) {
   } else if (top) {
     w.top_velocity = b.quantity("top_velocity", "velocity", 0.0);
     w.bottom_velocity = b.quantity("bottom_velocity", "velocity", 0.0);
-    // Checked here too: the shear rate follows from them.
-    for (const char* k : {"top_velocity", "bottom_velocity"}) {
-      const double v = std::string(k) == "top_velocity" ? w.top_velocity : w.bottom_velocity;
-      if (!(std::abs(v) <= core::limits::kMaxWallSpeed))
-        throw SceneError(b.key(k), core::format_value(v) + " m/s",
-                         "allowed range [-" + core::format_value(core::limits::kMaxWallSpeed) +
-                             " m/s, " + core::format_value(core::limits::kMaxWallSpeed) + " m/s]");
-    }
-    if (!(w.top_velocity >= w.bottom_velocity))
-      throw SceneError(b.key("top_velocity"), core::format_value(w.top_velocity) + " m/s",
-                       "must be >= bottom_velocity (" + core::format_value(w.bottom_velocity) +
-                           " m/s): the shear rate is counted positive with u_x growing with z");
   } else {
     const double g = b.quantity("shear_rate", "rate", 0.0);
     if (!(g >= core::limits::kMinShearRate && g <= core::limits::kMaxShearRate))
@@ -232,6 +216,9 @@ core::Walls read_walls(Section& b, const core::Scene& s) {
       w.bottom_velocity = -w.top_velocity;
     }
   }
+  // Checked here, not only in core::validate: durations in strain units need the shear rate
+  // that the gap and the speeds give.
+  core::validate_wall_motion(w, sigma);
   return w;
 }
 
