@@ -37,13 +37,59 @@ namespace fs = std::filesystem;
 
 extern "C" void on_interrupt(int /*signal*/) { core::request_interrupt(); }
 
-/// Block-averaged mean and standard error of a sampled series (core::observables::block_estimate
-/// with at most `blocks` blocks; a series too short for two blocks has no error estimate).
-core::observables::Estimate steady_average(const std::vector<double>& series, int blocks) {
-  if (series.size() < 2) return {series.empty() ? 0.0 : series.front(), 0.0};
-  const std::size_t b = std::min<std::size_t>(static_cast<std::size_t>(blocks), series.size());
-  return core::observables::block_estimate(series, b);
-}
+/// Means and standard errors of the summary's sampled series, by blocking analysis
+/// (core::observables::blocking); keeps, per key, the effective number of independent samples
+/// and whether the analysis reached a plateau, for summary.json's "error_analysis" block.
+class SummaryErrors {
+ public:
+  /// {mean, error} as JSON: no sample gives nulls, one sample no error (null).
+  std::pair<nlohmann::json, nlohmann::json> operator()(const std::string& key,
+                                                       const std::vector<double>& x) {
+    if (x.empty()) return {nullptr, nullptr};
+    if (x.size() < 2) return {x.front(), nullptr};
+    const core::observables::Blocking b = core::observables::blocking(x);
+    const core::observables::BlockingLevel& lv = b.levels[b.level];
+    nlohmann::json e;
+    e["effective_samples"] =
+        b.error > 0.0 ? nlohmann::json(b.variance / (b.error * b.error)) : nlohmann::json(nullptr);
+    e["samples"] = x.size();
+    e["block_samples"] = lv.block_length;
+    e["blocks"] = lv.blocks;
+    e["converged"] = b.converged;
+    table_[key] = e;
+    if (!b.converged) unconverged_.push_back(key);
+    return {b.mean, b.error};
+  }
+
+  [[nodiscard]] nlohmann::json json() const {
+    nlohmann::json j;
+    j["method"] =
+        "blocking analysis (Flyvbjerg & Petersen 1989) with the level chosen by Jonsson's test "
+        "(Phys. Rev. E 98, 043304, 2018; chi-square 99 %); converged = the chosen level has at "
+        "least " + std::to_string(core::observables::kPlateauBlocks) + " blocks";
+    j["quantities"] = table_;
+    j["unconverged"] = unconverged_;
+    return j;
+  }
+
+  /// A warning on stderr naming the quantities whose blocking analysis found no plateau.
+  void warn() const {
+    if (unconverged_.empty()) return;
+    std::string list;
+    for (std::size_t k = 0; k < unconverged_.size() && k < 6; ++k)
+      list += (k ? ", " : "") + unconverged_[k];
+    if (unconverged_.size() > 6) list += ", ...";
+    std::fprintf(stderr,
+                 "[granular] warning: the run is too short for the errors of %s: their blocking "
+                 "analysis keeps fewer than %zu blocks of a correlation length, so the errors "
+                 "are uncertain and likely too small; lengthen run.duration\n",
+                 list.c_str(), core::observables::kPlateauBlocks);
+  }
+
+ private:
+  nlohmann::json table_ = nlohmann::json::object();
+  std::vector<std::string> unconverged_;
+};
 
 std::string gib(double bytes) {
   std::ostringstream s;
@@ -121,7 +167,7 @@ void prepare_output_dir(const RunOptions& opt, const std::string& trajectory_nam
 /// The bounded-shear block of summary.json: the geometry, each wall's mean stress with
 /// block-averaged standard errors and its effective friction, and the energy budget.
 nlohmann::json walls_summary(const core::Scene& scene, const core::ParticleState& st,
-                             const core::observables::WallStress& ws, int blocks) {
+                             const core::observables::WallStress& ws, SummaryErrors& errors) {
   const std::vector<core::Wall> walls = core::make_walls(scene);
   nlohmann::json j;
   j["gap_sigma"] = st.box.length[2];
@@ -129,12 +175,7 @@ nlohmann::json walls_summary(const core::Scene& scene, const core::ParticleState
   j["solid_fraction_with_walls"] = core::bounded_solid_fraction(st.size(), walls, st.box.length);
   j["bin_star"] = ws.bin();
   j["bins"] = ws.closed_bins();
-  auto est = [&](const std::string& k) -> std::pair<nlohmann::json, nlohmann::json> {
-    const auto& x = ws.series().at(k);
-    if (x.empty()) return {nullptr, nullptr};
-    const auto m = steady_average(x, blocks);
-    return {m.mean, x.size() < 2 ? nlohmann::json(nullptr) : nlohmann::json(m.error)};
-  };
+  auto est = [&](const std::string& k) { return errors("walls." + k, ws.series().at(k)); };
   for (std::size_t w = 0; w < 2; ++w) {
     const std::string name = w == 0 ? "bottom" : "top";
     nlohmann::json b;
@@ -277,11 +318,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   const double t_eq = scene.run.equilibration / units.time;
   const double t_prod = scene.run.duration / units.time;
   const double t_end = t_prod > 0.0 ? t_eq + t_prod : core::kNever;
-  double dt_sample = scene.output.sample_interval / units.time;
-  if (dt_sample <= 0.0) {
-    dt_sample = 0.1;
-    if (t_prod > 0.0) dt_sample = std::min(dt_sample, t_prod / (10.0 * scene.output.block_count));
-  }
+  const double dt_sample = core::sample_interval(scene);
   auto every = [&](double interval) -> std::int64_t {  // in samples; 0 = never
     if (interval <= 0.0) return 0;
     return std::max<std::int64_t>(1, std::llround(interval / units.time / dt_sample));
@@ -562,20 +599,15 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
 
   // ---- summary ---------------------------------------------------------------------------
   nlohmann::json j;
-  const int blocks = scene.output.block_count;
+  SummaryErrors errors;
   const auto& ser = basic.series();
   auto series = [&](const char* k) {
     auto it = ser.find(k);
     return it == ser.end() ? std::vector<double>{} : it->second;
   };
   // No production sample: no average (null, not 0); one sample: no error estimate (null).
-  auto estimate = [&](const std::vector<double>& x) -> std::pair<nlohmann::json, nlohmann::json> {
-    if (x.empty()) return {nullptr, nullptr};
-    const auto m = steady_average(x, blocks);
-    return {m.mean, x.size() < 2 ? nlohmann::json(nullptr) : nlohmann::json(m.error)};
-  };
   auto put = [&](const std::string& key, const char* name) {
-    auto [mean, err] = estimate(series(name));
+    auto [mean, err] = errors(key, series(name));
     j[key] = mean;
     j[key + "_err"] = err;
   };
@@ -657,7 +689,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     nlohmann::json row = nlohmann::json::array(), rowe = nlohmann::json::array();
     for (int b = 0; b < 3; ++b) {
       const std::string name = std::string("P_") + kAxes[a] + kAxes[b];
-      auto [mean, err] = estimate(series(name.c_str()));
+      auto [mean, err] = errors(std::string("P_star_") + kAxes[a] + kAxes[b], series(name.c_str()));
       row.push_back(mean);
       rowe.push_back(err);
     }
@@ -672,7 +704,9 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
                 {"note",
                  "T* = theta/(sigma gamma_dot)^2, t* = t gamma_dot, "
                  "P* = P/(rho_p sigma^2 gamma_dot^2); axes x flow, y vorticity, z gradient"}};
-  if (wall_stress) j["walls"] = walls_summary(scene, final_state, *wall_stress, blocks);
+  if (wall_stress) j["walls"] = walls_summary(scene, final_state, *wall_stress, errors);
+  j["error_analysis"] = errors.json();
+  errors.warn();
   j["scene"] = scene.source_text;
   RunResult result;
   result.summary_json = j.dump(2);

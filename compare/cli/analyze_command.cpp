@@ -349,7 +349,7 @@ void analyze(const AnalyzeArgs& a) {
     obs::LayerProfileOptions o;
     o.grid = grid;
     o.affine_shear_rate = traj.shear_rate();
-    o.block_count = std::min<std::size_t>(20, std::max<std::size_t>(2, frames.size() / 2));
+    o.block_count = std::min<std::size_t>(obs::BlockAverager::kDefaultBlocks, std::max<std::size_t>(2, frames.size() / 2));
     obs::LayerProfileObserver p(o);
     for (auto f : frames) p.add(traj.frame(f));
     const obs::LayerProfile r = p.result();
@@ -413,7 +413,7 @@ void analyze(const AnalyzeArgs& a) {
   } else if (a.observable == "q6") {
     obs::BondOrderOptions o;
     o.cutoff = a.cutoff;
-    o.block_count = std::min<std::size_t>(20, std::max<std::size_t>(2, frames.size() / 2));
+    o.block_count = std::min<std::size_t>(obs::BlockAverager::kDefaultBlocks, std::max<std::size_t>(2, frames.size() / 2));
     obs::BondOrderObserver b(o);
     json series = json::array();
     txt << "#        t*   N_b        Q6   Q6 sqrt(N_b)\n";
@@ -436,7 +436,7 @@ void analyze(const AnalyzeArgs& a) {
     obs::MsdOptions o;
     o.max_lag = a.max_lag > 0 ? a.max_lag : std::max<std::size_t>(4, frames.size() / 4);
     o.origin_stride = 1;
-    o.block_count = 4;
+    o.block_count = std::clamp<std::size_t>(frames.size() / 8, 4, obs::BlockAverager::kDefaultBlocks);
     // Between walls the tracers are the grains of the central slab (seed Sec. IV A), tagged
     // afresh at every origin; z does not unwrap there.
     const double slab = a.tracer_slab >= 0.0 ? a.tracer_slab : (first.box.bounded ? 0.1 : 0.0);
@@ -458,7 +458,8 @@ void analyze(const AnalyzeArgs& a) {
     j["msd_z"] = estimates(c.msd[2]);
     j["nonaffine_x"] = estimates(c.nonaffine_x);
     j["D_star_z"] = {{"found", fz.found}, {"value", num(fz.diffusion)}, {"fit_error", num(fz.fit_error)},
-                     {"block_error", num(fz.block_error)}, {"t_start", fz.t_start}, {"t_end", fz.t_end}};
+                     {"block_error", num(fz.block_error)},
+                     {"block_error_converged", fz.block_error_converged}, {"t_start", fz.t_start}, {"t_end", fz.t_end}};
     txt << "#      lag*     <dx_na^2>      <dy^2>      <dz^2>\n";
     for (std::size_t l = 0; l < c.lag_time.size(); ++l) {
       std::snprintf(buf, sizeof buf, "%11.4f %13.5g %11.5g %11.5g\n", c.lag_time[l], c.nonaffine_x[l].mean,
@@ -501,7 +502,7 @@ void analyze(const AnalyzeArgs& a) {
   } else if (a.observable == "sk") {
     obs::StructureFactorOptions o;
     o.m_max = a.modes;
-    o.block_count = std::min<std::size_t>(20, std::max<std::size_t>(2, frames.size() / 2));
+    o.block_count = std::min<std::size_t>(obs::BlockAverager::kDefaultBlocks, std::max<std::size_t>(2, frames.size() / 2));
     obs::StructureFactorObserver sk(o);
     for (auto f : frames) sk.add(traj.frame(f));
     const obs::StructureFactorResult r = sk.result();

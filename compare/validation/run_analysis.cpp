@@ -57,18 +57,6 @@ json pdf_json(const obs::Pdf& p) {
   return {{"centres", c}, {"density", d}, {"error", e}, {"total", p.total}};
 }
 
-/// Sample interval of the run driver (compare/run_driver.cpp uses the same rule), reduced.
-double sample_interval(const core::Scene& s) {
-  const core::UnitSystem u = core::reduced_units(s);
-  double dt = s.output.sample_interval / u.time;
-  if (dt <= 0.0) {
-    dt = 0.1;
-    const double prod = s.run.duration / u.time;
-    if (prod > 0.0) dt = std::min(dt, prod / (10.0 * s.output.block_count));
-  }
-  return dt;
-}
-
 core::Box reduced_box(const core::Scene& s) {
   core::Box b;
   b.length = s.box_lengths() / s.particles.diameter;
@@ -234,7 +222,7 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
   m.scene = scene;
   m.settings = settings;
   m.box = reduced_box(scene);
-  m.dt_sample = sample_interval(scene);
+  m.dt_sample = core::sample_interval(scene);
   const core::UnitSystem u = core::reduced_units(scene);
   m.t_eq = scene.run.equilibration / u.time;
   m.t_prod = scene.run.duration / u.time;
@@ -524,7 +512,10 @@ json RunAnalysis::record(const std::string& summary_json) const {
           std::string(m.box.bounded ? "central tracers |Z*| < 0.1 at each origin; " : "") +
               "Einstein fit over t* in [" + std::to_string(f.t_start) + ", " +
               std::to_string(f.t_end) + "], " +
-              (std::isfinite(f.block_error) ? "block error over origins" : "OLS error"));
+              (!std::isfinite(f.block_error) ? "OLS error"
+               : f.block_error_converged
+                   ? "blocking error over origins"
+                   : "blocking error over origins, no plateau (run too short: error uncertain)"));
     } else {
       meas["D_star_z"] = measurement(kNaN, kNaN, "no diffusive window found in the MSD");
     }

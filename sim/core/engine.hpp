@@ -63,4 +63,13 @@ class Engine {
 /// sigma/sqrt(theta0) when an initial temperature is given, else 1 s.
 UnitSystem reduced_units(const Scene& scene);
 
+/// Fewest production samples of the default sample schedule.
+inline constexpr double kDefaultProductionSamples = 200.0;
+
+/// The observables' sample interval in reduced time units: output.sample_interval when given,
+/// else 0.1 time units or production / kDefaultProductionSamples, whichever is shorter (the
+/// blocking analysis of the errors wants many samples; more than the flow's correlation
+/// time resolves would cost time and add nothing).
+[[nodiscard]] double sample_interval(const Scene& scene);
+
 }  // namespace granular::core

@@ -160,6 +160,17 @@ UnitSystem reduced_units(const Scene& scene) {
   return u;
 }
 
+double sample_interval(const Scene& scene) {
+  const UnitSystem u = reduced_units(scene);
+  double dt = scene.output.sample_interval / u.time;
+  if (dt <= 0.0) {
+    dt = 0.1;
+    const double prod = scene.run.duration / u.time;
+    if (prod > 0.0) dt = std::min(dt, prod / kDefaultProductionSamples);
+  }
+  return dt;
+}
+
 void validate(const Scene& s) {
   namespace L = limits;
   require(s.version == kSceneSchemaVersion, "version", s.version,

@@ -145,7 +145,7 @@ struct OutputSpec {
   double checkpoint_interval = 0.0;  ///< checkpoint period [s] (0 = only at the end / SIGINT)
   double wall_stress_interval = 0.0; ///< bin of the wall-stress signal [s] (0: sample interval)
   double progress_interval_s = 2.0;  ///< wall-clock seconds between progress lines on stderr
-  int block_count = 20;              ///< blocks for block-averaged standard errors
+  int block_count = 128;  ///< finest blocks the streaming averagers keep (128 to 255 of them)
 };
 
 /// The complete description of one run.

@@ -64,3 +64,8 @@ target_compile_definitions(handover_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_
 add_test(NAME cli_analyze_signals
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_signal_test.sh $<TARGET_FILE:granular> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_analyze_signals PROPERTIES LABELS regression TIMEOUT 120)
+
+# Standard errors against the seed-to-seed scatter of short runs (blocking analysis).
+granular_add_test(error_bars_test SOURCES error_bars_test.cpp
+  LIBS granular_compare granular::io nlohmann_json::nlohmann_json LABELS validation)
+target_compile_definitions(error_bars_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

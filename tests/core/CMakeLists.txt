@@ -1,5 +1,5 @@
 # tests for core (observables); all tier T0, fast.
-foreach(t IN ITEMS block_averager layer_profiles velocity_pdf bond_order displacement mixing
+foreach(t IN ITEMS block_averager blocking layer_profiles velocity_pdf bond_order displacement mixing
                free_times structure_factor wavelet signal_pdf)
   granular_add_test(core_${t}_test SOURCES ${t}_test.cpp LIBS granular_core LABELS unit)
 endforeach()

@@ -86,7 +86,8 @@ TEST(BlockAverager, WeightedRatioEstimate) {
 }
 
 TEST(BlockAverager, RatioErrorReducesToBlockMeanScatter) {
-  // With unit weights the ratio-estimator error equals s.d.(block means)/sqrt(M) exactly.
+  // With unit weights the ratio-estimator residuals are the block means minus the mean, so the
+  // error is the blocking analysis of the block means, whose level 0 is s.d./sqrt(M).
   BlockAverager b(1, 4);
   const std::vector<double> x = {1, 2, 3, 5, 8, 13, 21, 34};  // 8 samples -> 4 blocks of 2
   for (double v : x) b.add(v);
@@ -95,7 +96,8 @@ TEST(BlockAverager, RatioErrorReducesToBlockMeanScatter) {
   const double mean = 10.875;
   double s2 = 0.0;
   for (double v : m) s2 += (v - mean) * (v - mean);
-  EXPECT_NEAR(b.estimate().error, std::sqrt(s2 / (4.0 * 3.0)), 1e-12);
+  EXPECT_NEAR(blocking(m).levels[0].error, std::sqrt(s2 / (4.0 * 3.0)), 1e-12);
+  EXPECT_NEAR(b.estimate().error, blocking(m).error, 1e-12);
   const Estimate s = block_estimate(x, 4);
   EXPECT_DOUBLE_EQ(s.mean, mean);
   EXPECT_NEAR(s.error, std::sqrt(s2 / 12.0), 1e-12);

@@ -41,7 +41,10 @@ SHRINK = {
             "run.equilibration_strain": "0", "output.sample_interval_strain": "0",
             "dem.threads": "1"},
 }
-TIMEOUT_S = 20.0
+# A hang is no exit within this time. The slowest honest mutation (a TC window of 1e-300 us
+# on the Fig. 20 bed: inelastic collapse, many rapid collisions) takes 15 s on an idle core,
+# and the suite runs beside other tests on 2 cores.
+TIMEOUT_S = 60.0
 
 
 def scene_entries(path):

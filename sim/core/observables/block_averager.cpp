@@ -1,6 +1,7 @@
 #include "sim/core/observables/block_averager.hpp"
 
 #include <algorithm>
+#include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -22,6 +23,19 @@ BlockAverager::BlockAverager(std::size_t dimension, std::size_t min_block_count)
   current_w_.assign(dimension_, 0.0);
   total_wx_.assign(dimension_, 0.0);
   total_w_.assign(dimension_, 0.0);
+  total_aa_.assign(dimension_, 0.0);
+  total_aw_.assign(dimension_, 0.0);
+  total_ww_.assign(dimension_, 0.0);
+}
+
+void BlockAverager::accumulate(std::size_t k, double numerator, double weight) {
+  current_wx_[k] += numerator;
+  current_w_[k] += weight;
+  total_wx_[k] += numerator;
+  total_w_[k] += weight;
+  total_aa_[k] += numerator * numerator;
+  total_aw_[k] += numerator * weight;
+  total_ww_[k] += weight * weight;
 }
 
 void BlockAverager::add(double value, double weight) {
@@ -34,12 +48,7 @@ void BlockAverager::add(std::span<const double> values) {
     throw std::invalid_argument("BlockAverager::add: got " + std::to_string(values.size()) +
                                 " values, dimension is " + std::to_string(dimension_));
   }
-  for (std::size_t k = 0; k < dimension_; ++k) {
-    current_wx_[k] += values[k];
-    current_w_[k] += 1.0;
-    total_wx_[k] += values[k];
-    total_w_[k] += 1.0;
-  }
+  for (std::size_t k = 0; k < dimension_; ++k) accumulate(k, values[k], 1.0);
   ++samples_;
   if (++current_samples_ == block_size_) close_block();
 }
@@ -54,10 +63,7 @@ void BlockAverager::add(std::span<const double> values, std::span<const double> 
     const double w = weights[k];
     if (w < 0.0) throw std::invalid_argument("BlockAverager::add: negative weight");
     if (w == 0.0) continue;
-    current_wx_[k] += w * values[k];
-    current_w_[k] += w;
-    total_wx_[k] += w * values[k];
-    total_w_[k] += w;
+    accumulate(k, w * values[k], w);
   }
   ++samples_;
   if (++current_samples_ == block_size_) close_block();
@@ -70,10 +76,7 @@ void BlockAverager::add_sums(std::span<const double> numerators, std::span<const
   }
   for (std::size_t k = 0; k < dimension_; ++k) {
     if (weights[k] < 0.0) throw std::invalid_argument("BlockAverager::add_sums: negative weight");
-    current_wx_[k] += numerators[k];
-    current_w_[k] += weights[k];
-    total_wx_[k] += numerators[k];
-    total_w_[k] += weights[k];
+    accumulate(k, numerators[k], weights[k]);
   }
   ++samples_;
   if (++current_samples_ == block_size_) close_block();
@@ -114,6 +117,7 @@ Estimate BlockAverager::estimate(std::size_t k) const {
   Estimate e;
   e.mean = total_w_[k] > 0.0 ? total_wx_[k] / total_w_[k] : kNaN;
   e.error = kNaN;
+  e.converged = false;
   const std::size_t m = complete_;
   if (m < 2) return e;
   double sum_a = 0.0;
@@ -125,13 +129,19 @@ Estimate BlockAverager::estimate(std::size_t k) const {
   if (sum_w <= 0.0) return e;
   const double ratio = sum_a / sum_w;
   const double w_bar = sum_w / static_cast<double>(m);
-  double s2 = 0.0;
-  for (std::size_t b = 0; b < m; ++b) {
-    const double d = block_wx_[b * dimension_ + k] - ratio * block_w_[b * dimension_ + k];
-    s2 += d * d;
-  }
-  const double md = static_cast<double>(m);
-  e.error = std::sqrt(s2 / (md * (md - 1.0))) / w_bar;
+  std::vector<double> z(m);
+  for (std::size_t b = 0; b < m; ++b)
+    z[b] = (block_wx_[b * dimension_ + k] - ratio * block_w_[b * dimension_ + k]) / w_bar;
+  const Blocking an = blocking(z);
+  e.error = an.error;
+  e.converged = an.converged;
+  // Per-sample residual variance, (1/N) sum_s (a_s - R w_s)^2 / wbar_s^2, about the overall R.
+  const double n = static_cast<double>(samples_);
+  const double r = e.mean;
+  const double ws = total_w_[k] / n;
+  const double var_s =
+      (total_aa_[k] - 2.0 * r * total_aw_[k] + r * r * total_ww_[k]) / (n * ws * ws);
+  if (an.error > 0.0 && var_s >= 0.0) e.effective_samples = var_s / (an.error * an.error);
   return e;
 }
 
@@ -149,6 +159,78 @@ std::vector<double> BlockAverager::block_values(std::size_t k) const {
     out[b] = w > 0.0 ? block_wx_[b * dimension_ + k] / w : kNaN;
   }
   return out;
+}
+
+Blocking blocking(std::span<const double> values) {
+  Blocking out;
+  const std::size_t n = values.size();
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  out.mean = n > 0 ? sum / static_cast<double>(n) : kNaN;
+  if (n < 2) return out;
+  double s2 = 0.0;
+  for (double v : values) s2 += (v - out.mean) * (v - out.mean);
+  out.variance = s2 / static_cast<double>(n - 1);
+
+  // Levels 0, 1, ... while at least two block means remain.
+  std::vector<double> x(values.begin(), values.end());
+  std::vector<double> ratio2_n;  // n_k (gamma_k / s_k^2)^2 per level
+  std::size_t length = 1;
+  while (x.size() >= 2) {
+    const std::size_t nk = x.size();
+    double mu = 0.0;
+    for (double v : x) mu += v;
+    mu /= static_cast<double>(nk);
+    double var = 0.0;
+    double gamma = 0.0;
+    for (std::size_t i = 0; i < nk; ++i) {
+      const double d = x[i] - mu;
+      var += d * d;
+      if (i + 1 < nk) gamma += d * (x[i + 1] - mu);
+    }
+    var /= static_cast<double>(nk);
+    gamma /= static_cast<double>(nk);
+    BlockingLevel lv;
+    lv.block_length = length;
+    lv.blocks = nk;
+    lv.error = std::sqrt(var / static_cast<double>(nk - 1));
+    lv.correlation = var > 0.0 ? gamma / var : 0.0;
+    out.levels.push_back(lv);
+    ratio2_n.push_back(static_cast<double>(nk) * lv.correlation * lv.correlation);
+    // Next level: means of adjacent pairs (an odd last value is dropped).
+    for (std::size_t i = 0; i + 1 < nk; i += 2) x[i / 2] = 0.5 * (x[i] + x[i + 1]);
+    x.resize(nk / 2);
+    length *= 2;
+  }
+  const std::size_t d = out.levels.size();
+  double tail = 0.0;
+  for (std::size_t j = d; j-- > 0;) {
+    tail += ratio2_n[j];
+    out.levels[j].statistic = tail;
+    const boost::math::chi_squared chi2(static_cast<double>(d - j));
+    out.levels[j].threshold = boost::math::quantile(chi2, 0.99);
+  }
+  out.level = d - 1;
+  for (std::size_t j = 0; j < d; ++j) {
+    if (out.levels[j].statistic < out.levels[j].threshold) {
+      out.level = j;
+      break;
+    }
+  }
+  const BlockingLevel& chosen = out.levels[out.level];
+  out.error = chosen.error * std::sqrt(1.0 + 2.0 * std::max(chosen.correlation, -0.25));
+  out.converged = out.levels[out.level].blocks >= kPlateauBlocks;
+  return out;
+}
+
+Estimate blocking_estimate(std::span<const double> series) {
+  const Blocking b = blocking(series);
+  Estimate e;
+  e.mean = b.mean;
+  e.error = b.error;
+  e.converged = b.converged;
+  if (b.error > 0.0) e.effective_samples = b.variance / (b.error * b.error);
+  return e;
 }
 
 Estimate block_estimate(std::span<const double> series, std::size_t block_count) {

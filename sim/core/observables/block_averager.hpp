@@ -2,27 +2,85 @@
 /// @file block_averager.hpp
 /// Block averaging for correlated time series (Flyvbjerg & Petersen 1989, J. Chem. Phys. 91, 461):
 /// the series is cut into contiguous blocks long compared with its correlation time, and the
-/// standard error of the mean is estimated from the scatter of the block means.
+/// standard error of the mean is estimated from the scatter of the block means. The block
+/// length is not fixed: the blocking transformation halves the series level by level, and the
+/// first level whose remaining lag-1 correlations are insignificant (the automatic test of
+/// Jonsson 2018, Phys. Rev. E 98, 043304) gives the error, corrected for the correlation of
+/// adjacent blocks that the test still leaves (see blocking()). A series too short for that
+/// level to hold kPlateauBlocks blocks is flagged (Estimate::converged = false).
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <vector>
 
 namespace granular::core::observables {
 
 /// A mean with its standard error. `error` is NaN when it cannot be estimated (fewer than two
-/// blocks); `mean` is NaN when no sample carried weight.
+/// blocks); `mean` is NaN when no sample carried weight. `effective_samples` is the number of
+/// independent samples the error corresponds to (sample variance / error^2; NaN when unknown),
+/// and `converged` is false when the blocking analysis found no plateau with at least
+/// kPlateauBlocks blocks: the error is then a lower bound in all likelihood.
 struct Estimate {
   double mean = 0.0;
   double error = 0.0;
+  double effective_samples = std::numeric_limits<double>::quiet_NaN();
+  bool converged = true;
 };
+
+/// Fewest blocks at the chosen blocking level for the error to count as converged. An error
+/// from M blocks has a relative s.d. of about 1/sqrt(2 (M - 1)), 13 % at M = 32; below that
+/// the test has too little power: for AR(1) series of 256 values with a correlation time of
+/// 199 values (one independent sample), 78 % of the chosen levels still hold 16 blocks, 5 %
+/// hold 32 (tests/core/blocking_test.cpp).
+inline constexpr std::size_t kPlateauBlocks = 32;
+
+/// One level of the blocking transformation.
+struct BlockingLevel {
+  std::size_t block_length = 1;  ///< input values per block (2^level)
+  std::size_t blocks = 0;        ///< block means at this level
+  double error = 0.0;            ///< s / sqrt(blocks - 1) of this level's block means
+  double correlation = 0.0;      ///< lag-1 autocorrelation gamma_k / s_k^2 of the block means
+  double statistic = 0.0;        ///< Jonsson's M_j: sum over levels >= j of n_k (gamma_k/s_k^2)^2
+  double threshold = 0.0;        ///< chi-square 99 % quantile with (levels - j) degrees of freedom
+};
+
+/// The blocking analysis of a series of equally weighted values.
+struct Blocking {
+  double mean = 0.0;
+  double error = std::numeric_limits<double>::quiet_NaN();  ///< at the chosen level
+  double variance = 0.0;  ///< variance of the input values (1/(n-1))
+  std::size_t level = 0;  ///< chosen level (index into levels)
+  bool converged = false;
+  std::vector<BlockingLevel> levels;
+};
+
+/// Blocking analysis of `values` (time-ordered, stationary). Level k holds the means of
+/// 2^k consecutive values (an odd value at the end of a level is dropped). For each level,
+/// s_k^2 and the lag-1 autocovariance gamma_k of its n_k block means are computed; the chosen
+/// level is the first j with M_j = sum_{k>=j} n_k (gamma_k/s_k^2)^2 below the 99 % quantile of
+/// chi-square with as many degrees of freedom as levels from j on (Jonsson 2018). Its error is
+///   s_j / sqrt(n_j - 1) * sqrt(1 + 2 rho_j),  rho_j = gamma_j / s_j^2 (floored at -1/4):
+/// once the blocks are longer than the correlation time only adjacent blocks correlate, and
+/// then the variance of the mean is exactly (s^2 / n)(1 + 2 rho_1). The plain s_j/sqrt(n_j - 1)
+/// that the test alone gives is 18 % low in variance for AR(1) with rho = 0.9; the corrected
+/// form is within 2 % (tests/core/blocking_test.cpp). For independent values it is the usual
+/// standard error. Fewer than 2 values: error NaN.
+[[nodiscard]] Blocking blocking(std::span<const double> values);
+
+/// blocking() of a stored series as an Estimate (mean of all values, error, effective samples
+/// = variance / error^2, converged).
+[[nodiscard]] Estimate blocking_estimate(std::span<const double> series);
 
 /// Streaming block averager for a vector of `dimension` weighted quantities.
 ///
 /// Each call to add() is one sample. Samples are summed into blocks of `block_size()` samples.
 /// The block size starts at 1 and doubles (adjacent blocks are merged pairwise) whenever the
 /// number of complete blocks reaches 2 * min_block_count, so memory stays bounded and, once at
-/// least min_block_count samples have arrived, the error estimate always uses between
-/// min_block_count and 2 * min_block_count - 1 complete blocks of equal size.
+/// least min_block_count samples have arrived, between min_block_count and
+/// 2 * min_block_count - 1 complete blocks of equal size are kept. The error is the blocking
+/// analysis (see blocking()) of the complete blocks, so the blocks kept are the finest level
+/// and the analysis finds the block length the correlations need; min_block_count = 128 gives
+/// 7-8 levels.
 ///
 /// Weighted (ratio) estimates: component k of a sample contributes value x_k with weight w_k
 /// (e.g. a layer mean with the layer's particle count as weight; weight 0 = "not present").
@@ -31,11 +89,18 @@ struct Estimate {
 /// the pair (A_b = sum_b w x, W_b = sum_b w), linearised ratio-estimator variance:
 ///   se^2 = sum_b (A_b - R_c W_b)^2 / (M (M - 1) Wbar^2),  Wbar = mean_b W_b,
 /// with R_c the ratio over complete blocks. With unit weights this is s.d.(block means)/sqrt(M).
+/// The blocking analysis applies this at every level: it runs on the linearised residuals
+/// z_b = (A_b - R_c W_b) / Wbar, whose mean is the error of R to first order. The effective
+/// sample count compares with the per-sample residuals (a_s - R w_s) / wbar_s.
 class BlockAverager {
  public:
   /// @param dimension number of quantities per sample (>= 1)
   /// @param min_block_count minimum number of complete blocks (>= 2); see class comment
-  explicit BlockAverager(std::size_t dimension = 1, std::size_t min_block_count = 20);
+  explicit BlockAverager(std::size_t dimension = 1,
+                         std::size_t min_block_count = kDefaultBlocks);
+
+  /// Default min_block_count (the scene key output.blocks).
+  static constexpr std::size_t kDefaultBlocks = 128;
 
   /// One sample of a scalar averager (dimension 1).
   void add(double value, double weight = 1.0);
@@ -67,6 +132,7 @@ class BlockAverager {
   [[nodiscard]] std::vector<double> block_values(std::size_t k = 0) const;
 
  private:
+  void accumulate(std::size_t k, double numerator, double weight);
   void close_block();
 
   std::size_t dimension_;
@@ -81,6 +147,10 @@ class BlockAverager {
   std::vector<double> current_w_;
   std::vector<double> total_wx_;
   std::vector<double> total_w_;
+  /// Per-sample second moments of (numerator a, weight w): sum a^2, sum a w, sum w^2.
+  std::vector<double> total_aa_;
+  std::vector<double> total_aw_;
+  std::vector<double> total_ww_;
 };
 
 /// Block estimate of the mean of a stored series with exactly `block_count` equal blocks

@@ -87,7 +87,7 @@ struct BondOrderOptions {
   double cutoff = kDefaultBondCutoff;  ///< r_c in state length units
   std::vector<int> degrees = {6};      ///< l values (even)
   std::vector<ZSlab> slabs;            ///< regions besides the whole box
-  std::size_t block_count = 20;
+  std::size_t block_count = BlockAverager::kDefaultBlocks;
   bool production_only = true;
   bool keep_series = true;  ///< store the per-sample values
 };

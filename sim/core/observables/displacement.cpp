@@ -254,13 +254,11 @@ DiffusionFit MsdObserver::fit(MsdComponent component, const DiffusionFitOptions&
       for (std::size_t p = 0; p < f.points; ++p) y[p] = per_lag[p][b];
       d[b] = 0.5 * fit_line(tw, y).slope;
     }
-    double mean = 0.0;
-    for (double v : d) mean += v;
-    mean /= static_cast<double>(blocks);
-    double s2 = 0.0;
-    for (double v : d) s2 += (v - mean) * (v - mean);
-    const auto nb = static_cast<double>(blocks);
-    f.block_error = std::sqrt(s2 / (nb * (nb - 1.0)));
+    // Consecutive blocks of origins overlap in time when the lags are long: the blocking
+    // analysis of the per-block slopes finds how many blocks make one independent sample.
+    const Blocking an = blocking(d);
+    f.block_error = an.error;
+    f.block_error_converged = an.converged;
   }
   return f;
 }

@@ -44,7 +44,8 @@ struct DiffusionFit {
   bool found = false;      ///< a diffusive window of >= min_points points exists (else NaN D)
   double diffusion = 0.0;  ///< D = slope / 2
   double fit_error = 0.0;  ///< OLS standard error of D (assumes independent points: a lower bound)
-  double block_error = 0.0;  ///< s.d. of D over blocks of time origins / sqrt(blocks); NaN if n/a
+  double block_error = 0.0;  ///< error of D from the blocking analysis of per-block fits; NaN if n/a
+  bool block_error_converged = false;  ///< the blocking analysis reached a plateau
   double intercept = 0.0;    ///< c
   double t_start = 0.0;
   double t_end = 0.0;
@@ -82,7 +83,7 @@ enum class MsdComponent {
 struct MsdOptions {
   std::size_t max_lag = 200;              ///< longest lag, in samples
   std::size_t origin_stride = 10;         ///< a new time origin every this many samples
-  std::size_t block_count = 20;           ///< minimum blocks of completed origins for errors
+  std::size_t block_count = BlockAverager::kDefaultBlocks;           ///< minimum blocks of completed origins for errors
   std::optional<double> shear_rate;       ///< gamma_dot for the non-affine terms; default box value
   std::vector<double> self_scattering_k;  ///< k_z values for F_s(k_z, t) (may be empty)
   /// Tracers: at each time origin only the particles whose z (folded into the box) lies in

@@ -69,7 +69,7 @@ struct FreeTimeOptions {
   double tau_lo = 1e-6;  ///< histogram range (state time units)
   double tau_hi = 1e3;
   std::size_t bins_per_decade = 10;
-  std::size_t block_count = 20;  ///< for the mean free time's error
+  std::size_t block_count = BlockAverager::kDefaultBlocks;  ///< for the mean free time's error
   bool production_only = true;   ///< start recording at the first production sample
 };
 

@@ -54,7 +54,7 @@ struct LayerProfileOptions {
   double kappa = 0.4;              ///< I = kappa m sigma^2 / 4
   double diameter = 1.0;           ///< sigma in state units
   double affine_shear_rate = 0.0;  ///< see layer_snapshot()
-  std::size_t block_count = 20;    ///< minimum blocks for the error bars
+  std::size_t block_count = BlockAverager::kDefaultBlocks;    ///< minimum blocks for the error bars
   bool production_only = true;     ///< on_sample ignores equilibration samples
 };
 

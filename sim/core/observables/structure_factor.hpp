@@ -32,7 +32,7 @@ namespace granular::core::observables {
 struct StructureFactorOptions {
   std::size_t m_max = 64;   ///< modes k_m = 2 pi m / L_z, m = 1..m_max
   std::size_t max_lag = 0;  ///< F(k, t) up to this many samples (0: S(k) only)
-  std::size_t block_count = 20;
+  std::size_t block_count = BlockAverager::kDefaultBlocks;
   bool production_only = true;
   double interval_tolerance = 1e-6;  ///< relative, on equal sample spacing (when max_lag > 0)
 };
