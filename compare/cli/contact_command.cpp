@@ -31,6 +31,8 @@ std::string to_json(const dem::BinaryCollisionResult& r, const dem::BinaryCollis
                     bool curve) {
   nlohmann::json j;
   j["input"] = {{"normal_model", s.params.normal_model},
+                {"hertz_damping", s.params.hertz_damping},
+                {"restitution", s.params.restitution},
                 {"tangential_model", s.params.tangential_model},
                 {"integrator", s.params.integrator},
                 {"wall", s.wall},
@@ -94,6 +96,8 @@ const std::map<std::string, std::string>& option_of_key() {
       {"dem.hertz_gn_a2", "--gn-a2"},
       {"dem.hertz_gn_p2", "--gn-p2"},
       {"dem.hertz_gn_v0", "--gn-v0"},
+      {"dem.hertz_damping", "--hertz-damping"},
+      {"dem.restitution", "--restitution"},
       {"dem.mu", "--mu"},
       {"dem.poisson_ratio", "--poisson"},
       {"dem.dt", "--dt"},
@@ -145,6 +149,11 @@ void add_contact_command(CLI::App& app) {
   cmd->add_option("--gamma-n", p.gamma_n, "linear gamma_n [1/s]")->capture_default_str();
   cmd->add_option("--gamma-s", p.gamma_s, "Thompson-Grest gamma_s [1/s]")->capture_default_str();
   cmd->add_option("--hertz-kn", p.hertz_kn, "Hertz K_n [Pa m^(1/2)]")->capture_default_str();
+  cmd->add_option("--hertz-damping", p.hertz_damping,
+                  "impact_velocity (G_n(V), paper) | restitution (constant e, LAMMPS tsuji)")
+      ->capture_default_str();
+  cmd->add_option("--restitution", p.restitution, "e of --hertz-damping restitution")
+      ->capture_default_str();
   cmd->add_option("--gn-a1", p.hertz_gn_a1, "G_n a1 [kg/s]")->capture_default_str();
   cmd->add_option("--gn-p1", p.hertz_gn_p1, "G_n exponent p1")->capture_default_str();
   cmd->add_option("--gn-a2", p.hertz_gn_a2, "G_n a2 [kg/s]")->capture_default_str();

@@ -25,6 +25,11 @@ struct DemParams {
   double hertz_gn_a2 = 0.063; ///< [kg/s]
   double hertz_gn_p2 = 2.8;
   double hertz_gn_v0 = 0.5;   ///< reference speed V0 [m/s]
+  /// Damping of the Hertz law: "impact_velocity" (G_n(V) above, paper Eq. 11) or
+  /// "restitution" (g delta^(1/4) d delta/dt with g = alpha(e) sqrt(m_eff K_n): the binary
+  /// restitution is `restitution` at every impact speed; LAMMPS `damping tsuji`, LIGGGHTS)
+  std::string hertz_damping = "impact_velocity";
+  double restitution = 0.84;  ///< e of hertz_damping = "restitution", in (0, 1]
   double tangential_damping_ratio = 0.5;  ///< G_t / G_n for "eq20" and "mindlin" (paper: 1/2)
   double poisson_ratio = 0.22;  ///< nu, Mindlin k_t/k_n = 2(1-nu)/(2-nu) (glass ~0.22)
   double mu = 0.0;            ///< Coulomb friction coefficient

@@ -200,7 +200,7 @@ class TwoBody {
 double elastic_energy(const ReducedLaws& laws, double delta) {
   if (delta <= 0.0) return 0.0;
   if (laws.normal_kind == NormalKind::kLinear) return 0.5 * laws.linear.kn * delta * delta;
-  return 0.4 * laws.hertz.kn * delta * delta * std::sqrt(delta);
+  return 0.4 * laws.hertz.kn * delta * delta * std::sqrt(delta);  // both Hertz laws
 }
 
 template <class Model>
@@ -451,13 +451,17 @@ BinaryCollisionResult simulate_binary_collision(const BinaryCollisionSetup& s) {
   if (s.wall) {
     laws.linear.kn *= s.wall_stiffness_factor;
     laws.hertz.kn *= s.wall_stiffness_factor;
+    laws.hertz_restitution.kn *= s.wall_stiffness_factor;
+    laws.hertz_restitution.reduced_mass = 1.0;  // against an immovable wall
   }
   const double tc = contact_time_estimate(laws, 1.0, s.wall ? 1.0 : 0.5) * t_unit;
   // stop_time bounds the run like the 50 t_c of an unbounded one, with room for long studies.
   in_range(s.stop_time, 0.0, 1e4 * tc, "stop_time", "s");
-  const BinaryCollisionResult r = laws.normal_kind == NormalKind::kLinear
-                                      ? dispatch_tangential(s, laws, laws.linear, t_unit, mass)
-                                      : dispatch_tangential(s, laws, laws.hertz, t_unit, mass);
+  const BinaryCollisionResult r =
+      laws.normal_kind == NormalKind::kLinear ? dispatch_tangential(s, laws, laws.linear, t_unit, mass)
+      : laws.normal_kind == NormalKind::kHertz
+          ? dispatch_tangential(s, laws, laws.hertz, t_unit, mass)
+          : dispatch_tangential(s, laws, laws.hertz_restitution, t_unit, mass);
   check_resolved(s, r, tc);
   return r;
 }

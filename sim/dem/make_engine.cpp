@@ -1,6 +1,6 @@
 /// @file make_engine.cpp
 /// The one place where the scene's DEM choices become template parameters. Supported
-/// instantiations: {LinearNormal, HertzNormal} x {NoTangential, ViscousCoulomb,
+/// instantiations: {LinearNormal, HertzNormal, HertzRestitutionNormal} x {NoTangential, ViscousCoulomb,
 /// ImpactViscousCoulomb, MindlinSpring}; the integrator is chosen at run time (per step, not
 /// per pair).
 #include "sim/dem/make_engine.hpp"
@@ -73,9 +73,13 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
   // Land on the sample times with whole steps.
   const double si = scene.output.sample_interval / u.time;
   if (si > 0.0 && !set.adaptive && si > set.dt) set.dt = si / std::ceil(si / set.dt - 1e-9);
-  if (laws.normal_kind == NormalKind::kLinear)
-    return with_tangential(laws.linear, laws, set, state);
-  return with_tangential(laws.hertz, laws, set, state);
+  switch (laws.normal_kind) {
+    case NormalKind::kLinear: return with_tangential(laws.linear, laws, set, state);
+    case NormalKind::kHertz: return with_tangential(laws.hertz, laws, set, state);
+    case NormalKind::kHertzRestitution:
+      return with_tangential(laws.hertz_restitution, laws, set, state);
+  }
+  throw core::SceneError("dem.normal_model", "?", "unknown");
 }
 
 std::unique_ptr<core::Engine> make_engine(const core::Scene& scene, std::uint64_t seed) {

@@ -12,9 +12,13 @@ void require(bool ok, const std::string& key, double v, const std::string& allow
   core::require_scene(ok, "dem." + key, v, allowed);
 }
 
-NormalKind parse_normal(const std::string& s) {
+NormalKind parse_normal(const std::string& s, const std::string& hertz_damping) {
+  if (hertz_damping != "impact_velocity" && hertz_damping != "restitution")
+    throw core::SceneError("dem.hertz_damping", "\"" + hertz_damping + "\"",
+                           "one of \"impact_velocity\", \"restitution\"");
   if (s == "linear") return NormalKind::kLinear;
-  if (s == "hertz") return NormalKind::kHertz;
+  if (s == "hertz")
+    return hertz_damping == "restitution" ? NormalKind::kHertzRestitution : NormalKind::kHertz;
   throw core::SceneError("dem.normal_model", "\"" + s + "\"", "one of \"linear\", \"hertz\"");
 }
 
@@ -36,7 +40,7 @@ IntegratorKind parse_integrator(const std::string& s) {
 }  // namespace
 
 void validate_params(const core::DemParams& p) {
-  (void)parse_normal(p.normal_model);
+  (void)parse_normal(p.normal_model, p.hertz_damping);
   (void)parse_tangential(p.tangential_model);
   (void)parse_integrator(p.integrator);
   // Every range below is closed and finite (NaN fails every comparison). The upper bounds of
@@ -60,6 +64,8 @@ void validate_params(const core::DemParams& p) {
           "allowed range [0, 10]");
   require(p.hertz_gn_v0 >= 1e-6 && p.hertz_gn_v0 <= 1e4, "hertz_gn_v0", p.hertz_gn_v0,
           "allowed range [1e-06, 10000] m/s");
+  require(p.restitution >= 1e-3 && p.restitution <= 1.0, "restitution", p.restitution,
+          "allowed range [0.001, 1]");
   require(p.tangential_damping_ratio >= 0.0 && p.tangential_damping_ratio <= 100.0,
           "tangential_damping_ratio", p.tangential_damping_ratio, "allowed range [0, 100]");
   require(p.poisson_ratio >= 0.0 && p.poisson_ratio < 0.5, "poisson_ratio", p.poisson_ratio,
@@ -89,7 +95,7 @@ void validate_params(const core::DemParams& p) {
 ReducedLaws reduce(const core::DemParams& p, const core::UnitSystem& u) {
   validate_params(p);
   ReducedLaws r;
-  r.normal_kind = parse_normal(p.normal_model);
+  r.normal_kind = parse_normal(p.normal_model, p.hertz_damping);
   r.tangential_kind = parse_tangential(p.tangential_model);
   r.integrator = parse_integrator(p.integrator);
   const double t2m = u.time * u.time / u.mass;
@@ -101,6 +107,9 @@ ReducedLaws reduce(const core::DemParams& p, const core::UnitSystem& u) {
   r.hertz.damping.p1 = p.hertz_gn_p1;
   r.hertz.damping.p2 = p.hertz_gn_p2;
   r.hertz.damping.v0 = p.hertz_gn_v0 * u.time / u.length;
+  r.hertz_restitution.kn = r.hertz.kn;
+  r.hertz_restitution.alpha = contact::hertz_restitution_damping(p.restitution);
+  r.hertz_restitution.reduced_mass = 0.5;  // equal spheres of unit mass
   r.viscous.eta = 0.5 * p.gamma_s * u.time;
   r.viscous.mu = p.mu;
   r.eq20.ratio = p.tangential_damping_ratio;
@@ -138,7 +147,14 @@ double contact_time_estimate(const ReducedLaws& laws, double v, double reduced_m
   return contact::hertz_collision(reduced_mass, laws.hertz.kn, v).contact_time;
 }
 
-std::string to_string(NormalKind k) { return k == NormalKind::kLinear ? "linear" : "hertz"; }
+std::string to_string(NormalKind k) {
+  switch (k) {
+    case NormalKind::kLinear: return "linear";
+    case NormalKind::kHertz: return "hertz";
+    case NormalKind::kHertzRestitution: return "hertz (constant restitution)";
+  }
+  return "?";
+}
 std::string to_string(TangentialKind k) {
   switch (k) {
     case TangentialKind::kNone: return "none";

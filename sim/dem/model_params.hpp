@@ -10,19 +10,21 @@
 
 namespace granular::dem {
 
-enum class NormalKind { kLinear, kHertz };
+enum class NormalKind { kLinear, kHertz, kHertzRestitution };
 enum class TangentialKind { kNone, kViscousCoulomb, kEq20, kMindlin };
 enum class IntegratorKind { kVerlet, kDopri5 };
 
 /// Every contact law of a DemParams, in reduced units. Conversions (M = particle mass,
 /// sigma, T = time unit): k_n T^2/M; c = gamma_n T/2 (c = m gamma_n/2 with m = 1);
-/// eta = gamma_s T/2; K_n sigma^(1/2) T^2/M; G_n coefficients T/M; V0 T/sigma.
+/// eta = gamma_s T/2; K_n sigma^(1/2) T^2/M; G_n coefficients T/M; V0 T/sigma; the constant-e
+/// Hertz law's alpha(e) is dimensionless (its g = alpha sqrt(m_eff K_n) is in reduced units).
 struct ReducedLaws {
   NormalKind normal_kind = NormalKind::kLinear;
   TangentialKind tangential_kind = TangentialKind::kNone;
   IntegratorKind integrator = IntegratorKind::kVerlet;
   contact::LinearNormal linear;
   contact::HertzNormal hertz;
+  contact::HertzRestitutionNormal hertz_restitution;
   contact::ViscousCoulomb viscous;
   contact::ImpactViscousCoulomb eq20;
   contact::MindlinSpring mindlin;

@@ -464,6 +464,8 @@ core::Scene convert(const toml::table& root) {
   dp.hertz_gn_a2 = d.quantity("hertz_gn_a2", "damping", dp.hertz_gn_a2);
   dp.hertz_gn_p2 = d.number("hertz_gn_p2", dp.hertz_gn_p2);
   dp.hertz_gn_v0 = d.quantity("hertz_gn_v0", "velocity", dp.hertz_gn_v0);
+  dp.hertz_damping = d.string("hertz_damping", dp.hertz_damping, {"impact_velocity", "restitution"});
+  dp.restitution = d.number("restitution", dp.restitution);
   dp.tangential_damping_ratio = d.number("tangential_damping_ratio", dp.tangential_damping_ratio);
   dp.poisson_ratio = d.number("poisson_ratio", dp.poisson_ratio);
   dp.mu = d.number("mu", dp.mu);

@@ -4,6 +4,8 @@ granular_add_test(dem_contact_kernels_test SOURCES contact_kernels_test.cpp
   LIBS granular_dem LABELS unit)
 granular_add_test(dem_binary_collision_test SOURCES binary_collision_test.cpp
   LIBS granular_dem LABELS validation)
+granular_add_test(dem_hertz_restitution_test SOURCES hertz_restitution_test.cpp
+  LIBS granular_dem GSL::gsl LABELS validation)
 granular_add_test(dem_engine_test SOURCES engine_test.cpp
   LIBS granular_dem LABELS "unit;validation")
 granular_add_test(dem_clusters_test SOURCES clusters_test.cpp LIBS granular_dem LABELS unit)

@@ -87,11 +87,17 @@ core::ParticleState two_spheres(const core::Scene& sc, double v_rel_reduced) {
   return st;
 }
 
+/// "linear", "hertz" (G_n(V)) or "hertz_restitution" (hertz with constant e).
+void set_normal(core::DemParams& p, const std::string& normal) {
+  p.normal_model = normal == "linear" ? "linear" : "hertz";
+  p.hertz_damping = normal == "hertz_restitution" ? "restitution" : "impact_velocity";
+}
+
 TEST(DemEngine, BinaryCollisionMatchesHarness) {
-  for (const char* normal : {"linear", "hertz"}) {
+  for (const char* normal : {"linear", "hertz", "hertz_restitution"}) {
     for (const char* integ : {"verlet", "dopri5"}) {
       core::Scene sc = dem_scene(2, 2.0 * core::kPi / 6.0 / 125.0, false);  // 5 sigma box
-      sc.dem.normal_model = normal;
+      set_normal(sc.dem, normal);
       sc.dem.integrator = integ;
       sc.dem.rtol = 0.0;
       const double tu = core::reduced_units(sc).time;
@@ -189,7 +195,7 @@ TEST(DemEngine, ContactAcrossLeesEdwardsBoundary) {
 core::Scene sheared_packing(std::int64_t n, const char* normal, const char* tangential,
                             const char* integ) {
   core::Scene sc = dem_scene(n, 0.55, true);
-  sc.dem.normal_model = normal;
+  set_normal(sc.dem, normal);
   sc.dem.tangential_model = tangential;
   sc.dem.mu = std::string(tangential) == "none" ? 0.0 : 0.4;
   sc.dem.integrator = integ;
@@ -206,8 +212,10 @@ bool bitwise_equal(const core::ParticleState& a, const core::ParticleState& b) {
 }
 
 TEST(DemEngine, RestartIsBitExact) {
-  for (const char* integ : {"verlet", "dopri5"}) {
-    const core::Scene sc = sheared_packing(400, "hertz", "mindlin", integ);
+  for (const char* integ : {"verlet", "dopri5", "verlet_restitution"}) {
+    const bool constant_e = std::string(integ) == "verlet_restitution";
+    const core::Scene sc = sheared_packing(400, constant_e ? "hertz_restitution" : "hertz",
+                                           "mindlin", constant_e ? "verlet" : integ);
     auto a = make_engine(sc, 11);
     const double dt = dynamic_cast<DemEngine&>(*a).time_step();
     const double t1 = 300 * dt, t2 = 700 * dt;
@@ -298,7 +306,7 @@ TEST(DemEngine, UndampedGasConservesEnergyAndMomentum) {
 TEST(DemEngine, ShearedPackingRuns) {
   // Smoke test of every contact model under LE shear at phi = 0.55: finite state, contacts
   // form, the contact virial's off-diagonal xz part resists the shear (negative in these axes).
-  for (const char* normal : {"linear", "hertz"}) {
+  for (const char* normal : {"linear", "hertz", "hertz_restitution"}) {
     for (const char* tang : {"none", "viscous_coulomb", "eq20", "mindlin"}) {
       const core::Scene sc = sheared_packing(500, normal, tang, "verlet");
       auto e = make_engine(sc, 8);

@@ -35,6 +35,8 @@ struct LinearNormal {
   }
   /// dF_n/d delta of the elastic part (for the Mindlin spring stiffness).
   [[nodiscard]] double stiffness(double /*delta*/) const { return kn; }
+  /// Normal damping coefficient dF_n/d(delta_dot) at overlap delta (tangential laws scale it).
+  [[nodiscard]] double damping_coefficient(double /*delta*/, double g) const { return g; }
 };
 
 /// Damped Hertz normal law (paper Eq. 11, Table II) with G_n fixed at the impact speed.
@@ -46,6 +48,27 @@ struct HertzNormal {
     return hertz_force(delta, delta_dot, kn, g);
   }
   [[nodiscard]] double stiffness(double delta) const { return hertz_stiffness(delta, kn); }
+  [[nodiscard]] double damping_coefficient(double /*delta*/, double g) const { return g; }
+};
+
+/// Hertz normal law with constant restitution e (hertz_restitution_force): the per-contact
+/// coefficient g = alpha(e) sqrt(m_eff K_n) is the same for every contact of equal spheres
+/// (m_eff = m/2 = 1/2 in reduced units; 1 against an immovable wall particle), and the damping
+/// grows with delta^(1/4) during the contact.
+struct HertzRestitutionNormal {
+  double kn = 0.0;
+  double alpha = 0.0;          ///< hertz_restitution_damping(e)
+  double reduced_mass = 0.5;   ///< m_eff of the contacts (reduced units)
+  [[nodiscard]] double impact_damping(double /*vn*/) const {
+    return alpha * std::sqrt(reduced_mass * kn);
+  }
+  [[nodiscard]] double force(double delta, double delta_dot, double g) const {
+    return hertz_restitution_force(delta, delta_dot, kn, g);
+  }
+  [[nodiscard]] double stiffness(double delta) const { return hertz_stiffness(delta, kn); }
+  [[nodiscard]] double damping_coefficient(double delta, double g) const {
+    return g * std::sqrt(std::sqrt(delta));
+  }
 };
 
 // ---- tangential laws ---------------------------------------------------------------------
@@ -64,7 +87,8 @@ struct ViscousCoulomb {
   double mu = 0.0;
 };
 
-/// Generalised nonlinear frictional model (paper Eq. 20): eta = G_t = ratio * G_n(V_n).
+/// Generalised nonlinear frictional model (paper Eq. 20): eta = G_t = ratio * G_n, with G_n the
+/// normal law's damping coefficient (G_n(V_n) of the paper's law, g delta^(1/4) at constant e).
 struct ImpactViscousCoulomb {
   static constexpr bool kNeedsSpin = true;
   static constexpr bool kHasSpring = false;
@@ -120,11 +144,12 @@ struct ContactModel {
       if constexpr (std::is_same_v<Tangential, ViscousCoulomb>) {
         out.ft = viscous_coulomb_force(vt, tangential.eta, tangential.mu, out.fn);
       } else if constexpr (std::is_same_v<Tangential, ImpactViscousCoulomb>) {
-        out.ft = viscous_coulomb_force(vt, tangential.ratio * g, tangential.mu, out.fn);
+        out.ft = viscous_coulomb_force(vt, tangential.ratio * normal.damping_coefficient(delta, g),
+                                       tangential.mu, out.fn);
       } else {
         static_assert(std::is_same_v<Tangential, MindlinSpring>);
         const double kt = tangential.kt_ratio * normal.stiffness(delta);
-        const double eta = tangential.damping_ratio * g;
+        const double eta = tangential.damping_ratio * normal.damping_coefficient(delta, g);
         const TangentialSpring s =
             M == SpringMode::kStep
                 ? mindlin_step(xi, k, vt, kt, eta, tangential.mu, out.fn, dt)

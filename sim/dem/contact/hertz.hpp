@@ -19,6 +19,39 @@ namespace granular::dem::contact {
   return kn * delta * std::sqrt(delta) + gn * delta_dot;
 }
 
+/// Hertz normal force with a damping that gives one restitution at every impact speed
+/// (Tsuji, Tanaka & Ishida 1992; LAMMPS `damping tsuji`, LIGGGHTS `hertz` with
+/// coefficientRestitution):
+/// \f[ F_n = K_n \delta^{3/2} + g\, \delta^{1/4} \dot\delta ,\qquad
+///      g = \alpha(e) \sqrt{m_{eff} K_n} , \f]
+/// with alpha(e) from hertz_restitution_damping(). Positive = repulsive, not clipped at zero.
+[[nodiscard]] inline double hertz_restitution_force(double delta, double delta_dot, double kn,
+                                                    double g) {
+  const double q = std::sqrt(std::sqrt(delta));  // delta^(1/4)
+  return kn * delta * q * q + g * q * delta_dot;
+}
+
+/// The damping prefactor alpha of hertz_restitution_force() for restitution e (0 < e <= 1),
+/// \f[ \alpha(e) = \sqrt5\, (-\ln e) / \sqrt{\pi^2 + \ln^2 e} . \f]
+/// With delta = L x, t = T s, L = (m_eff V^2/K_n)^(2/5), T = L/V, the collision is
+/// x'' = -x^(3/2) - alpha x^(1/4) x' from x = 0, x' = 1: e depends on alpha alone, not on V.
+/// This closed form gives its restitution when the contact ends as the overlap returns to 0
+/// (the attractive end of the force is kept, as in LAMMPS without limit_damping); it matches
+/// a direct integration of that equation to 1e-10 (tests/dem/hertz_restitution_test.cpp).
+/// It is the form of LAMMPS's later `coeff_restitution` damping for Hertz.
+[[nodiscard]] inline double hertz_restitution_damping(double e) {
+  const double l = std::log(e);
+  return std::sqrt(5.0) * (-l) / std::sqrt(3.14159265358979323846 * 3.14159265358979323846 + l * l);
+}
+
+/// The inverse of hertz_restitution_damping(): e(alpha) = exp(-pi b / sqrt(1 - b^2)),
+/// b = alpha/sqrt(5); 0 for alpha >= sqrt(5) (the spheres do not separate).
+[[nodiscard]] inline double hertz_restitution_of_damping(double alpha) {
+  const double b = alpha / std::sqrt(5.0);
+  if (b >= 1.0) return 0.0;
+  return std::exp(-3.14159265358979323846 * b / std::sqrt(1.0 - b * b));
+}
+
 /// Normal contact stiffness dF_n/d delta of the elastic Hertz law, (3/2) K_n delta^(1/2).
 [[nodiscard]] inline double hertz_stiffness(double delta, double kn) {
   return 1.5 * kn * std::sqrt(delta);
