@@ -533,7 +533,10 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     }
     const core::ParticleState& st = engine->state();
     const core::Sample sample{st, cs.events, cs.collisions, production};
-    if (engine->name() == "dem") basic.set_contact_virial(engine->contact_virial());
+    if (engine->name() == "dem") {
+      basic.set_contact_virial(engine->contact_virial());
+      basic.set_contact_number(engine->contact_number());
+    }
     basic.on_sample(sample);
     for (core::Observer* o : opt.observers) o->on_sample(sample);
     if (wall_stress) {
@@ -683,6 +686,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   put("omega_y_star", "omega_y");
   put("mean_free_time_star", "mean_free_time");
   put("collision_rate_star", "collision_rate");
+  if (!series("Z").empty()) put("contact_number", "Z");  // DEM: Z = 2 contacts / N
   nlohmann::json p = nlohmann::json::array(), pe = nlohmann::json::array();
   static const char* kAxes = "xyz";
   for (int a = 0; a < 3; ++a) {

@@ -4,6 +4,7 @@
 /// event-driven (edmd::) and the soft-sphere (dem::) engines implement it; inside each engine the
 /// hot path is templated on the scene's physics terms.
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -50,6 +51,11 @@ class Engine {
   /// Instantaneous contact virial sum_{contacts} r_ij (x) F_ij (DEM); EDMD returns zero (its
   /// collisional stress comes from CollisionRecord impulses).
   [[nodiscard]] virtual Mat3 contact_virial() const { return Mat3::Zero(); }
+  /// Mean contacts per particle Z = 2 (overlapping pairs) / N at time(); NaN for an engine
+  /// without lasting contacts (hard spheres).
+  [[nodiscard]] virtual double contact_number() const {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
   /// Restart support: extra state, and replacing the state (after construction).
   [[nodiscard]] virtual RestartExtra restart_extra() const { return {}; }
   virtual void restore(const ParticleState& state, const RestartExtra& extra) = 0;

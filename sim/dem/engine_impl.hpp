@@ -159,6 +159,10 @@ class Engine final : public DemEngine {
     return st.virial;
   }
 
+  [[nodiscard]] double contact_number() const override {
+    return n_ > 0 ? 2.0 * static_cast<double>(contacts().size()) / static_cast<double>(n_) : 0.0;
+  }
+
   [[nodiscard]] std::vector<std::pair<std::int32_t, std::int32_t>> contacts() const override {
     std::vector<std::pair<std::int32_t, std::int32_t>> out;
     const ImageShifts s = ImageShifts::make(box_at(time_));

@@ -116,9 +116,11 @@ void BasicObservables::on_sample(const Sample& s) {
                                      {"P_zx", "P_zy", "P_zz"}};
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) series_[kNames[a][b]].push_back(p(a, b));
+  if (std::isfinite(contact_number_)) series_["Z"].push_back(contact_number_);
   coll_virial_.setZero();
   collisions_ = 0;
   has_virial_ = false;
+  contact_number_ = std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace granular::core::observables

@@ -10,6 +10,7 @@
 ///    collisions (J_j the impulse on j, r_ij = x_j - x_i), or the DEM contact virial (1/V) sum r F;
 ///    reported as P* = P/(rho_p sigma^2 gamma_dot^2) = (pi/6) P_reduced.
 /// One value of each per sample interval is appended to a series; compare/ block-averages them.
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,9 +27,12 @@ class BasicObservables final : public Observer {
   void on_collision(const CollisionRecord& c) override;
   /// Adds the DEM contact virial sum r_ij (x) F_ij for the interval ending at the next sample.
   void set_contact_virial(const Mat3& virial) { contact_virial_ = virial; has_virial_ = true; }
+  /// The contact number Z of the next sample (DEM); recorded as series "Z" when finite.
+  void set_contact_number(double z) { contact_number_ = z; }
   void on_sample(const Sample& s) override;
 
-  /// Named series: T, T_xx, T_yy, T_zz, T_rot, omega_y, collision_rate, mean_free_time, P_xx...P_zz.
+  /// Named series: T, T_xx, T_yy, T_zz, T_rot, omega_y, collision_rate, mean_free_time,
+  /// P_xx...P_zz, and Z when set_contact_number() gave one.
   [[nodiscard]] const std::map<std::string, std::vector<double>>& series() const { return series_; }
   /// Replace the series and the time of the last sample (restart from a checkpoint written at
   /// a sample time, when the interval accumulators are empty).
@@ -51,6 +55,7 @@ class BasicObservables final : public Observer {
   Mat3 coll_virial_ = Mat3::Zero();
   Mat3 contact_virial_ = Mat3::Zero();
   bool has_virial_ = false;
+  double contact_number_ = std::numeric_limits<double>::quiet_NaN();
   std::int64_t collisions_ = 0;
   double last_time_ = -1.0;
   double last_temperature_ = 0.0;
