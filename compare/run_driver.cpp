@@ -652,15 +652,36 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
         static_cast<double>(cf.collisions + cf.wall_collisions - c_prod.collisions -
                             c_prod.wall_collisions) / w;
   }
-  if (cf.rapid - c0.rapid > 0)  // a warning, shown also with --quiet
-    std::fprintf(stderr,
-                 "[granular] warning: %lld collisions followed the particle's previous one within "
-                 "1e-10 max(1, t) time units: inelastic collapse; %s\n",
-                 static_cast<long long>(cf.rapid - c0.rapid),
-                 scene.collapse.tc > 0.0
-                     ? "inside the TC window they were elastic (collision.tc); near contacts of a "
-                       "dense start also count here"
-                     : "regularise with collision.tc (TC model)");
+  {
+    // Rapid collisions by chance: in a Poisson process of rate nu per particle a fraction
+    // nu w of the intervals between a particle's collisions falls below the window
+    // w = kCollapseGap max(1, t). Real sheared runs match that (the free-time density is flat
+    // down to 1e-13 of the window), so only an excess means inelastic collapse.
+    const double t0 = std::max(0.0, t_start), t1 = std::max(t0, final_state.time);
+    const double mean_window =
+        edmd::kCollapseGap *
+        (t1 <= 1.0 ? 1.0
+         : t0 >= 1.0 ? 0.5 * (t0 + t1)
+                     : ((1.0 - t0) + 0.5 * (t1 * t1 - 1.0)) / (t1 - t0));
+    const double particle_collisions =
+        2.0 * static_cast<double>(cf.collisions - c0.collisions) +
+        static_cast<double>(cf.wall_collisions - c0.wall_collisions);
+    const double nu = t1 > t0 ? particle_collisions / (n * (t1 - t0)) : 0.0;
+    const double chance = particle_collisions * nu * mean_window;
+    const auto rapid = static_cast<double>(cf.rapid - c0.rapid);
+    j["segment_rapid_collisions"] = cf.rapid - c0.rapid;
+    j["segment_rapid_collisions_chance"] = chance;
+    if (rapid > chance + 4.0 * std::sqrt(chance) + 3.0)  // a warning, shown also with --quiet
+      std::fprintf(stderr,
+                   "[granular] warning: %lld collisions followed the particle's previous one "
+                   "within 1e-10 max(1, t) time units, against %.3g expected by chance at this "
+                   "collision rate: inelastic collapse; %s\n",
+                   static_cast<long long>(cf.rapid - c0.rapid), chance,
+                   scene.collapse.tc > 0.0
+                       ? "inside the TC window they were elastic (collision.tc); near contacts of "
+                         "a dense start also count here"
+                       : "regularise with collision.tc (TC model)");
+  }
   {
     // The TC window must stay below the flow's mean free time: a collision inside it is elastic,
     // so when most are, a sheared bed cannot cool and heats without bound (e.g. tc = 5 ms in

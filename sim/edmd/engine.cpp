@@ -892,14 +892,84 @@ class EdmdEngine final : public core::Engine {
   }
 
   /// Full re-prediction of particle i at time now_: earliest collision against all particles in
-  /// the 27 neighbour cells (strip cells across the sliding face) and the next transit.
-  void predict(std::size_t i) {
+  /// the 27 neighbour cells (strip cells across the sliding face) and the next transit. After a
+  /// transit along axis d (direction dir) it also scans the across-LE cells that transit made
+  /// i a neighbour of (scan_new_across()).
+  void predict(std::size_t i, int d = -1, int dir = 0) {
     const Vec3 xi = position(i, now_);
     const Vec3 vi = rows_.at(i).v;
     ScanBest best;
     scan_cells(i, xi, vi, 0, 2, 0, 2, 0, 2, false, best);
+    if (d >= 0) scan_new_across(i, xi, vi, d, dir, best);
     if (bounded_) scan_walls(i, best);
     finish_prediction(i, xi, best);
+  }
+
+  /// The across-LE neighbour relation is not symmetric: a particle j of one boundary layer lists
+  /// i of the other one when i's cell is within one column of j's strip, and i lists j when j's
+  /// cell is within one column of i's strip, two grids offset by the LE offset. So a move of i
+  /// can make i a neighbour of particles j that are not among i's own across cells: an x
+  /// transit in direction dir makes i a neighbour of the j in the strip columns dir and 2 dir
+  /// from i's strip (the j whose strip is one column beyond i's new cell), and a y or z transit
+  /// (entering a boundary layer, or wrapping across the sliding face) makes i a neighbour of the
+  /// j up to two columns from its strip. Unless i or j is fully re-predicted before they meet,
+  /// no other event scans such a pair: the collision was missed and the spheres passed into
+  /// each other (issue 12 item 6: overlaps of up to 0.5 sigma, found at once by the next full
+  /// prediction as a "rapid" collision at zero gap). This scans those cells, for particles in a
+  /// boundary layer of a sheared box; a strip transit needs nothing more than predict_face().
+  void scan_new_across(std::size_t i, const Vec3& xi, const Vec3& vi, int d, int dir,
+                       ScanBest& best) const {
+    if (bounded_ || phys_.shear_rate == 0.0 || strip_[i] < 0 || d > 2) return;
+    // Strip columns strip + m, m in [m_lo, m_hi] by step, and y offsets y0..y1 (0..2 = -1..1).
+    int m_lo = -2, m_hi = 2, step = 4;  // y or z transit: columns strip - 2 and strip + 2
+    int y0 = 0, y1 = 2;
+    if (d == 0) {  // x transit: columns strip + dir and strip + 2 dir
+      m_lo = std::min(dir, 2 * dir);
+      m_hi = std::max(dir, 2 * dir);
+      step = 1;
+    } else if (d == 1) {
+      y0 = y1 = dir + 1;  // the new row
+    }
+    // The across layer and its image shift, as in make_plan().
+    const Vec3& L = box_.length;
+    const bool top = cell_[i][2] == nc_[2] - 1;
+    const double side = top ? 1.0 : -1.0;
+    const std::int32_t cz = top ? 0 : nc_[2] - 1;
+    const double shift = side * offset_now_;
+    const double bz = side * L[2] - xi[2];
+    const double ux = vi[0] - side * phys_.shear_rate * L[2];
+    std::int32_t cx[2];
+    double bx[2];
+    int n_col = 0;
+    for (int m = m_lo; m <= m_hi; m += step) {
+      const std::int32_t c = (strip_[i] + m + 2 * nc_[0]) % nc_[0];
+      const double centre = -0.5 * L[0] + (c + 0.5) * cw_[0] + shift - xi[0];
+      cx[n_col] = c;
+      bx[n_col++] = shift - L[0] * round_to_int(centre * inv_len_[0]) - xi[0];
+    }
+    ScanList list;
+    for (int ky = y0; ky <= y1; ++ky) {
+      std::int32_t y = cell_[i][1] + ky - 1;
+      double sy = 0.0;
+      if (y < 0) {
+        y += nc_[1];
+        sy = -L[1];
+      } else if (y >= nc_[1]) {
+        y -= nc_[1];
+        sy = L[1];
+      }
+      for (int k = 0; k < n_col; ++k) {
+        const std::size_t r = rows_.row(cx[k], y, cz);
+        const CellRows::Start* st = rows_.starts(r);
+        const std::int32_t l = rows_.local(cx[k]);
+        if (st[l] == st[l + 1]) continue;  // empty cell
+        list.shift[list.n_shift] = ScanShift{bx[k], sy - xi[1], bz, ux};
+        const std::size_t base = rows_.base(r);
+        list_run(list, base + static_cast<std::size_t>(st[l]),
+                 base + static_cast<std::size_t>(st[l + 1]), list.n_shift++, vi, best);
+      }
+    }
+    if (list.n > 0) test_list(list, vi, best);
   }
 
   /// Between walls: the earliest contact of particle i (in a wall's layer of cells) with the
@@ -960,7 +1030,7 @@ class EdmdEngine final : public core::Engine {
   void predict_face(std::size_t i, int d, int dir) {
     const PendingEvent& old = events_[i];
     if (!valid(old.partner, old.partner_count)) {
-      predict(i);
+      predict(i, d, dir);
       return;
     }
     const Vec3 xi = position(i, now_);
@@ -986,6 +1056,7 @@ class EdmdEngine final : public core::Engine {
       // or leaving a boundary layer only adds or drops the strip cells, computed afresh.
       scan_cells(i, xi, vi, f, f, 0, 2, 0, 2, false, best);
     }
+    scan_new_across(i, xi, vi, d, dir, best);
     // All nine wall cells (a superset of the new ones; few sites, and only in a wall layer).
     if (bounded_) scan_walls(i, best);
     finish_prediction(i, xi, best);
@@ -1301,7 +1372,7 @@ class EdmdEngine final : public core::Engine {
     if (sheared_wrap) {
       // The face-only argument needs the new own-layer cells to be exactly the old strip cells;
       // both come from floor() of positions rounded differently, so do not rely on it here.
-      predict(i);
+      predict(i, d, dir);
     } else {
       predict_face(i, d, dir);
     }

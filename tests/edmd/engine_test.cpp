@@ -161,6 +161,23 @@ TEST(Engine, NoOverlapUnderShearWithImpactVelocityRestitution) {
   EXPECT_GT(engine->counters().collisions, 10000);
 }
 
+TEST(Engine, NoOverlapAcrossTheLeesEdwardsBoundaryOfADiluteShearedGas) {
+  // Dilute sheared gas: most pairs that meet across z = +-Lz/2 come from cells far apart in x,
+  // and the across-boundary neighbour relation of the two layers is not symmetric, so an x, y
+  // or z transit must scan the other layer's cells that the move made neighbours (issue 12,
+  // item 6). Without that scan, at these parameters about one sampled state in 20 held an
+  // overlap of up to 0.5 sigma; the test samples 100 states over 20 strain units.
+  core::Scene s = test::sheared_gas(1372, 0.2, 12);
+  auto engine = edmd::make_engine(s);
+  double worst = core::kNever;
+  for (int k = 1; k <= 100; ++k) {
+    engine->advance_to(0.2 * k);
+    worst = std::min(worst, min_distance(engine->state()));
+  }
+  EXPECT_GT(worst, 1.0 - 1e-9);  // the engine's bound: no overlap beyond 1e-9 sigma
+  EXPECT_GT(engine->counters().collisions, 20000);
+}
+
 /// Runs the engine and the O(N^2) synchronised twin (smooth spheres, constant e) from the same
 /// state and compares the first `compared` collisions: same pairs, same times. Delayed-state vs
 /// synchronised streaming differ by rounding, amplified by the chaos of hard-sphere dynamics
