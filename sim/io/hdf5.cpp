@@ -1066,14 +1066,19 @@ File File::create(const std::string& path) {
 // and never trims. With an increment of 1 byte the last requested size is exactly the end of
 // the file; the callbacks below grow the real allocation geometrically, so the many small
 // extensions cost amortised O(1) each. At close the driver frees the buffer: the callback then
-// copies the complete file into the MemoryImage. (H5Fget_file_image of a file still open is no
+// hands it to the MemoryImage instead, which owns it from there (no copy). (H5Fget_file_image of a file still open is no
 // substitute: in 1.10 it edits the superblock flags without updating the superblock checksum.)
 
-MemoryImage::~MemoryImage() { std::free(buffer_.data); }
+MemoryImage::~MemoryImage() {
+  std::free(buffer_.data);
+  std::free(file_);
+}
 
-void MemoryImage::finish(const void* data, std::size_t size) {
-  const auto* p = static_cast<const std::byte*>(data);
-  bytes_.assign(p, p + size);
+void MemoryImage::finish() {
+  std::free(file_);
+  file_ = buffer_.data;
+  file_size_ = buffer_.size;
+  buffer_ = {};
   complete_ = true;
 }
 
@@ -1093,7 +1098,10 @@ void* image_realloc(void* ptr, std::size_t size, H5FD_file_image_op_t /*op*/, vo
   MemoryImage::Buffer& b = buffer_of(udata);
   if (ptr != b.data) return nullptr;
   if (size > b.capacity) {
-    const std::size_t capacity = std::max({size, 2 * b.capacity, std::size_t{4096}});
+    // Growth by half: amortised O(1) extensions, and at most 1.5 times the file in memory
+    // (large blocks grow by mremap, without a copy).
+    const std::size_t capacity =
+        std::max({size, b.capacity + b.capacity / 2, std::size_t{4096}});
     void* grown = std::realloc(b.data, capacity);
     if (grown == nullptr) return nullptr;
     b.data = grown;
@@ -1116,7 +1124,10 @@ herr_t image_free(void* ptr, H5FD_file_image_op_t op, void* udata) {
   auto* image = static_cast<MemoryImage*>(udata);
   MemoryImage::Buffer& b = image->buffer();
   if (ptr != b.data) return -1;
-  if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && b.data != nullptr) image->finish(b.data, b.size);
+  if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && b.data != nullptr) {
+    image->finish();  // keeps the buffer
+    return 0;
+  }
   std::free(b.data);
   b = {};
   return 0;

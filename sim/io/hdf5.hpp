@@ -213,7 +213,9 @@ class MemoryImage {
 
   /// True once the file has closed and bytes() holds all of it.
   [[nodiscard]] bool complete() const { return complete_; }
-  [[nodiscard]] const std::vector<std::byte>& bytes() const { return bytes_; }
+  [[nodiscard]] std::span<const std::byte> bytes() const {
+    return {static_cast<const std::byte*>(file_), file_size_};
+  }
 
   /// The buffer of the open file (managed through HDF5's file image callbacks, hdf5.cpp).
   struct Buffer {
@@ -222,11 +224,13 @@ class MemoryImage {
     std::size_t capacity = 0;
   };
   Buffer& buffer() { return buffer_; }
-  void finish(const void* data, std::size_t size);
+  /// Takes over the buffer of the closed file (no copy: the image holds its bytes once).
+  void finish();
 
  private:
   Buffer buffer_;
-  std::vector<std::byte> bytes_;
+  void* file_ = nullptr;  ///< the closed file's buffer, owned
+  std::size_t file_size_ = 0;
   bool complete_ = false;
 };
 
