@@ -434,8 +434,22 @@ json RunAnalysis::record(const std::string& summary_json) const {
   const json s = json::parse(summary_json);
   json meas = json::object();
   json arrays = json::object();
+  // A note on the errors the summary's blocking analysis found too short to trust.
+  const json quantities =
+      s.contains("error_analysis") ? s["error_analysis"].value("quantities", json::object())
+                                   : json::object();
+  auto error_note = [&](const std::string& key) -> std::string {
+    const auto it = quantities.find(key);
+    if (it == quantities.end() || it->value("converged", true)) return "";
+    const double neff = get_num(it->value("effective_samples", json()));
+    return "error from fewer than " + std::to_string(obs::kPlateauBlocks) +
+           " blocks of a correlation length" +
+           (std::isfinite(neff) ? " (n_eff " + std::to_string(std::lround(neff)) + ")" : "") +
+           ": the run is short for it, the error uncertain";
+  };
   auto from_summary = [&](const std::string& name, const std::string& key) {
-    meas[name] = measurement(get_num(s.value(key, json())), get_num(s.value(key + "_err", json())));
+    meas[name] = measurement(get_num(s.value(key, json())), get_num(s.value(key + "_err", json())),
+                             error_note(key));
   };
   from_summary("T_star", "T_star");
   from_summary("T_star_xx", "T_star_xx");
@@ -458,7 +472,17 @@ json RunAnalysis::record(const std::string& summary_json) const {
         return;
       }
       const json& w = side ? walls.at(side) : walls;
-      meas[name] = measurement(get_num(w.value(key, json())), get_num(w.value(key + "_err", json())));
+      // The series behind a *_star key (compare/run_driver.cpp, walls_summary): P_zz_top,
+      // power_in; the friction is a ratio of two of them.
+      std::string note;
+      const std::string tail = "_star";
+      if (key.size() > tail.size() && key.compare(key.size() - tail.size(), tail.size(), tail) == 0) {
+        std::string series = key.substr(0, key.size() - tail.size());
+        if (side) series += std::string("_") + side;
+        note = error_note("walls." + series);
+      }
+      meas[name] =
+          measurement(get_num(w.value(key, json())), get_num(w.value(key + "_err", json())), note);
     };
     for (const char* side : {"bottom", "top"}) {
       wall(std::string("wall_P_star_zz_") + side, side, "P_zz_star");
@@ -470,8 +494,8 @@ json RunAnalysis::record(const std::string& summary_json) const {
   }
   const json& p = s.at("P_star");
   const json& pe = s.at("P_star_err");
-  meas["P_star_xz"] = measurement(get_num(p[0][2]), get_num(pe[0][2]));
-  meas["P_star_zz"] = measurement(get_num(p[2][2]), get_num(pe[2][2]));
+  meas["P_star_xz"] = measurement(get_num(p[0][2]), get_num(pe[0][2]), error_note("P_star_xz"));
+  meas["P_star_zz"] = measurement(get_num(p[2][2]), get_num(pe[2][2]), error_note("P_star_zz"));
   {
     double tr = 0.0, e2 = 0.0;
     for (int a = 0; a < 3; ++a) {
