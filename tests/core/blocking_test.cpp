@@ -49,6 +49,11 @@ TEST(Blocking, LevelsHalveTheSeriesAndLevelZeroIsTheNaiveError) {
   // The test statistics accumulate from the deepest level up.
   EXPECT_GE(b.levels[0].statistic, b.levels[1].statistic);
   EXPECT_TRUE(std::isnan(blocking(std::vector<double>{1.0}).error));
+  // A constant series: exact mean, zero error, converged at any length.
+  const Blocking c = blocking(std::vector<double>(5, 2.5));
+  EXPECT_EQ(c.error, 0.0);
+  EXPECT_TRUE(c.converged);
+  EXPECT_FALSE(blocking(x).converged);  // 10 values: fewer than kPlateauBlocks blocks
 }
 
 TEST(Blocking, CorrelatedReplicasMatchTheExactVarianceOfTheMean) {

@@ -219,7 +219,8 @@ Blocking blocking(std::span<const double> values) {
   }
   const BlockingLevel& chosen = out.levels[out.level];
   out.error = chosen.error * std::sqrt(1.0 + 2.0 * std::max(chosen.correlation, -0.25));
-  out.converged = out.levels[out.level].blocks >= kPlateauBlocks;
+  // A constant series (e.g. the spin of smooth spheres) has an exact mean at any length.
+  out.converged = out.levels[out.level].blocks >= kPlateauBlocks || out.variance == 0.0;
   return out;
 }
 

@@ -50,7 +50,7 @@ struct Blocking {
   double error = std::numeric_limits<double>::quiet_NaN();  ///< at the chosen level
   double variance = 0.0;  ///< variance of the input values (1/(n-1))
   std::size_t level = 0;  ///< chosen level (index into levels)
-  bool converged = false;
+  bool converged = false;  ///< the level holds >= kPlateauBlocks blocks, or the series is constant
   std::vector<BlockingLevel> levels;
 };
 
