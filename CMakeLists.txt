@@ -27,7 +27,6 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
-find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
 
 add_library(granular_warnings INTERFACE)

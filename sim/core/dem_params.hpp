@@ -39,7 +39,7 @@ struct DemParams {
   double atol = 0.0;          ///< absolute tolerance in reduced units (0: rtol * 1e-3)
   double skin = 0.3;          ///< Verlet skin in units of sigma
   double max_overlap = 0.05;  ///< abort with SimulationError above this overlap [sigma]
-  int threads = 1;            ///< OpenMP threads for the force loop
+  int threads = 1;            ///< threads of the force loop (sim/dem/thread_team.hpp)
 };
 
 }  // namespace granular::core

@@ -7,7 +7,8 @@ add_library(granular_dem STATIC
   initial_state.cpp
   make_engine.cpp
   clusters.cpp
+  thread_team.cpp
 )
 add_library(granular::dem ALIAS granular_dem)
 target_link_libraries(granular_dem PUBLIC granular_core
-  PRIVATE SUNDIALS::arkode SUNDIALS::nvecserial Boost::headers OpenMP::OpenMP_CXX granular_warnings)
+  PRIVATE SUNDIALS::arkode SUNDIALS::nvecserial Boost::headers Threads::Threads granular_warnings)

@@ -4,8 +4,8 @@
 ///  - state: one flat buffer y = [x | v | omega | xi] in SoA blocks (x: N x's, N y's, N z's,
 ///    ...; xi: the tangential springs, one per neighbour pair, Mindlin only);
 ///  - forces: a half Verlet list (neighbour_list.hpp) with LE image codes; one loop over pairs,
-///    templated on the contact model (no virtual call or model switch per pair). OpenMP:
-///    rows are split into contiguous blocks of equal pair count, one per thread; each thread
+///    templated on the contact model (no virtual call or model switch per pair). Threads
+///    (thread_team.hpp, blocking waits): rows are split into contiguous blocks of equal pair count, one per thread; each thread
 ///    adds into its own force buffer and the buffers are summed in thread order, so results
 ///    with a fixed thread count are reproducible bit for bit;
 ///  - contact history (impact damping G_n, Mindlin spring, "in contact" flag) lives in arrays

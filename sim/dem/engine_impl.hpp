@@ -2,8 +2,6 @@
 /// @file engine_impl.hpp
 /// The DEM engine template (see engine.hpp for the algorithm). Included only by
 /// make_engine.cpp, which instantiates it for each supported contact model.
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +18,7 @@
 #include "sim/dem/engine.hpp"
 #include "sim/dem/model_params.hpp"
 #include "sim/dem/neighbour_list.hpp"
+#include "sim/dem/thread_team.hpp"
 
 namespace granular::dem {
 
@@ -54,7 +53,8 @@ class Engine final : public DemEngine {
 
   Engine(const Model& model, const ReducedLaws& laws, const EngineSettings& settings,
          const core::ParticleState& state)
-      : model_(model), laws_(laws), set_(settings) {
+      : model_(model), laws_(laws), set_(settings),
+        team_(std::make_unique<ThreadTeam>(settings.threads)) {
     load_state(state);
   }
 
@@ -439,9 +439,7 @@ class Engine final : public DemEngine {
     const int nt = set_.threads;
     std::vector<ForceStats> stats(static_cast<std::size_t>(nt));
     double* xi_store = const_cast<double*>(y) + 9 * n;  // kStep writes springs in place
-#pragma omp parallel num_threads(nt)
-    {
-      const int tid = omp_get_thread_num();
+    auto job = [&](int tid) {
       double* out_f = nt == 1 ? f : buffers_[static_cast<std::size_t>(tid)].data();
       double* out_t = nt == 1 ? tq : buffers_[static_cast<std::size_t>(tid)].data() + 3 * n;
       std::fill(out_f, out_f + 3 * n, 0.0);
@@ -548,7 +546,7 @@ class Engine final : public DemEngine {
         }
       }
       if (nt > 1) {
-#pragma omp barrier
+        team_->sync();
         // Sum the thread buffers in thread order (fixed): reproducible for a fixed count.
         const std::size_t len = kSpin ? 6 * n : 3 * n;
         const std::size_t chunk = (len + static_cast<std::size_t>(nt) - 1) / static_cast<std::size_t>(nt);
@@ -563,7 +561,8 @@ class Engine final : public DemEngine {
             tq[q - 3 * n] = s;
         }
       }
-    }
+    };
+    team_->run(job);
     if constexpr (!kSpin) std::fill(tq, tq + 3 * n, 0.0);
     ForceStats total;
     for (const auto& s : stats) {
@@ -754,6 +753,7 @@ class Engine final : public DemEngine {
   Model model_;
   ReducedLaws laws_;
   EngineSettings set_;
+  std::unique_ptr<ThreadTeam> team_;  ///< the force loop's threads (set_.threads members)
   std::size_t n_ = 0;
   LeBox box_;
   double time_ = 0.0, t_ref_ = 0.0, offset_ref_ = 0.0;
