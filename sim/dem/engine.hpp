@@ -5,11 +5,9 @@
 ///    ...; xi: the tangential springs, one per neighbour pair, Mindlin only);
 ///  - forces: a half Verlet list (neighbour_list.hpp) with LE image codes; one loop over pairs,
 ///    templated on the contact model (no virtual call or model switch per pair). Threads
-///    (thread_team.hpp, blocking waits): rows are split into contiguous blocks of equal pair
-///    count, one per thread; each thread owns its rows, adds there directly and hands its
-///    contributions to later threads' rows (partners j > i) to their owners as records, added
-///    after one sync in thread order, so results with a fixed thread count are reproducible
-///    bit for bit;
+///    (thread_team.hpp, blocking waits): rows are split into contiguous blocks of equal pair count, one per thread; each thread
+///    adds into its own force buffer and the buffers are summed in thread order, so results
+///    with a fixed thread count are reproducible bit for bit;
 ///  - contact history (impact damping G_n, Mindlin spring, "in contact" flag) lives in arrays
 ///    aligned with the pair list and is carried over at each rebuild by (i, j), so it survives
 ///    rebuilds, wraps and LE image changes;
