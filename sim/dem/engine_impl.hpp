@@ -35,13 +35,6 @@ struct EngineSettings {
   double time_unit = 1.0;      ///< seconds per reduced time unit (messages)
 };
 
-/// A pair's force and torque on a partner row owned by a later thread (see Engine::compute).
-struct RowRecord {
-  std::size_t j = 0;
-  double f[3] = {0.0, 0.0, 0.0};
-  double t[3] = {0.0, 0.0, 0.0};
-};
-
 /// Statistics of one force evaluation.
 struct ForceStats {
   double max_overlap = 0.0;
@@ -80,7 +73,7 @@ class Engine final : public DemEngine {
     b += sizeof(std::int64_t) * list_.offsets.capacity() +
          sizeof(std::int32_t) * list_.partner.capacity() + list_.image.capacity() +
          active_.capacity() + sizeof(core::Int3) * image_.capacity();
-    for (const auto& v : records_) b += sizeof(RowRecord) * v.capacity();
+    for (const auto& v : buffers_) b += sizeof(double) * v.capacity();
     return b;
   }
 
@@ -413,7 +406,8 @@ class Engine final : public DemEngine {
       bounds_[static_cast<std::size_t>(k)] = row;
     }
     bounds_[static_cast<std::size_t>(t)] = n_;
-    records_.resize(static_cast<std::size_t>(t));
+    buffers_.resize(static_cast<std::size_t>(t > 1 ? t : 0));
+    for (auto& b : buffers_) b.assign(6 * n_, 0.0);
   }
 
   /// Largest non-affine displacement since the last build, squared (NaN-safe: +inf).
@@ -446,25 +440,18 @@ class Engine final : public DemEngine {
     std::vector<ForceStats> stats(static_cast<std::size_t>(nt));
     double* xi_store = const_cast<double*>(y) + 9 * n;  // kStep writes springs in place
     auto job = [&](int tid) {
-      // Member tid owns the force rows [r0, r1): it zeroes them and adds there directly. The
-      // partners of a row come after it (j > i), so a contribution to a row beyond r1 belongs
-      // to a later member: it is kept as a record and added after the sync by that member, in
-      // member order, a fixed order (reproducible bit for bit for a fixed thread count). No
-      // member touches all N rows, unlike a reduction of per-thread force buffers.
+      double* out_f = nt == 1 ? f : buffers_[static_cast<std::size_t>(tid)].data();
+      double* out_t = nt == 1 ? tq : buffers_[static_cast<std::size_t>(tid)].data() + 3 * n;
+      std::fill(out_f, out_f + 3 * n, 0.0);
+      if constexpr (kSpin) std::fill(out_t, out_t + 3 * n, 0.0);
       ForceStats& st = stats[static_cast<std::size_t>(tid)];
       const std::size_t r0 = bounds_[static_cast<std::size_t>(tid)];
       const std::size_t r1 = bounds_[static_cast<std::size_t>(tid) + 1];
-      for (std::size_t a = 0; a < 3; ++a) {
-        std::fill(f + a * n + r0, f + a * n + r1, 0.0);
-        if constexpr (kSpin) std::fill(tq + a * n + r0, tq + a * n + r1, 0.0);
-      }
-      std::vector<RowRecord>& records = records_[static_cast<std::size_t>(tid)];
-      records.clear();
       const double *px = y, *py = y + n, *pz = y + 2 * n;
       const double *pvx = y + 3 * n, *pvy = y + 4 * n, *pvz = y + 5 * n;
       const double *pwx = y + 6 * n, *pwy = y + 7 * n, *pwz = y + 8 * n;
-      double *fx = f, *fy = f + n, *fz = f + 2 * n;
-      double *tx = tq, *ty = tq + n, *tz = tq + 2 * n;
+      double *fx = out_f, *fy = out_f + n, *fz = out_f + 2 * n;
+      double *tx = out_t, *ty = out_t + n, *tz = out_t + 2 * n;
       const std::int32_t* partner = list_.partner.data();
       const std::uint8_t* image = list_.image.data();
       for (std::size_t i = r0; i < r1; ++i) {
@@ -528,24 +515,17 @@ class Engine final : public DemEngine {
           fxi -= fjx;
           fyi -= fjy;
           fzi -= fjz;
-          core::Vec3 tau = core::Vec3::Zero();
+          fx[j] += fjx;
+          fy[j] += fjy;
+          fz[j] += fjz;
           if constexpr (kSpin) {
-            tau = 0.5 * k.cross(pf.ft);
+            const core::Vec3 tau = 0.5 * k.cross(pf.ft);
             txi += tau[0];
             tyi += tau[1];
             tzi += tau[2];
-          }
-          if (j < r1) {
-            fx[j] += fjx;
-            fy[j] += fjy;
-            fz[j] += fjz;
-            if constexpr (kSpin) {
-              tx[j] += tau[0];
-              ty[j] += tau[1];
-              tz[j] += tau[2];
-            }
-          } else {
-            records.push_back({j, {fjx, fjy, fjz}, {tau[0], tau[1], tau[2]}});
+            tx[j] += tau[0];
+            ty[j] += tau[1];
+            tz[j] += tau[2];
           }
           if constexpr (kVirial) {
             const core::Vec3 d(dx, dy, dz), fj(fjx, fjy, fjz);
@@ -567,19 +547,18 @@ class Engine final : public DemEngine {
       }
       if (nt > 1) {
         team_->sync();
-        // Only earlier members' rows have partners in this member's rows.
-        for (int u = 0; u < tid; ++u) {
-          for (const RowRecord& r : records_[static_cast<std::size_t>(u)]) {
-            if (r.j < r0 || r.j >= r1) continue;
-            fx[r.j] += r.f[0];
-            fy[r.j] += r.f[1];
-            fz[r.j] += r.f[2];
-            if constexpr (kSpin) {
-              tx[r.j] += r.t[0];
-              ty[r.j] += r.t[1];
-              tz[r.j] += r.t[2];
-            }
-          }
+        // Sum the thread buffers in thread order (fixed): reproducible for a fixed count.
+        const std::size_t len = kSpin ? 6 * n : 3 * n;
+        const std::size_t chunk = (len + static_cast<std::size_t>(nt) - 1) / static_cast<std::size_t>(nt);
+        const std::size_t a = std::min(len, chunk * static_cast<std::size_t>(tid));
+        const std::size_t b = std::min(len, a + chunk);
+        for (std::size_t q = a; q < b; ++q) {
+          double s = 0.0;
+          for (int u = 0; u < nt; ++u) s += buffers_[static_cast<std::size_t>(u)][q];
+          if (q < 3 * n)
+            f[q] = s;
+          else
+            tq[q - 3 * n] = s;
         }
       }
     };
@@ -786,7 +765,7 @@ class Engine final : public DemEngine {
   std::vector<std::uint8_t> active_;
   std::vector<double> damping_;
   std::vector<std::size_t> bounds_;
-  std::vector<std::vector<RowRecord>> records_;  ///< per member: contributions to later rows
+  std::vector<std::vector<double>> buffers_;
   std::unique_ptr<Dopri5> dp_;
   core::EngineCounters counters_;
   std::int64_t builds_ = 0;
