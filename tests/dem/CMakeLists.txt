@@ -8,6 +8,8 @@ granular_add_test(dem_hertz_restitution_test SOURCES hertz_restitution_test.cpp
   LIBS granular_dem GSL::gsl LABELS validation)
 granular_add_test(dem_engine_test SOURCES engine_test.cpp
   LIBS granular_dem LABELS "unit;validation")
+granular_add_test(dem_thread_team_test SOURCES thread_team_test.cpp LIBS granular_dem
+  LABELS unit)
 granular_add_test(dem_clusters_test SOURCES clusters_test.cpp LIBS granular_dem LABELS unit)
 granular_add_test(dem_theory_reference_test SOURCES theory_reference_test.cpp
   LIBS granular_dem granular_theory LABELS validation)

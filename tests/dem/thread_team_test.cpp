@@ -1,0 +1,48 @@
+// Tier T0 (unit): the DEM force loop's thread team: every member runs each job once, sync() is a
+// barrier, the team survives many jobs and is joined cleanly (no hang at destruction).
+#include "sim/dem/thread_team.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <vector>
+
+namespace granular::dem {
+namespace {
+
+TEST(ThreadTeam, EveryMemberRunsEachJobAndSyncIsABarrier) {
+  for (int size : {1, 2, 3}) {
+    ThreadTeam team(size);
+    ASSERT_EQ(team.size(), size);
+    std::vector<long> slot(static_cast<std::size_t>(size), 0);
+    std::vector<long> seen(static_cast<std::size_t>(size), 0);
+    for (int round = 1; round <= 2000; ++round) {
+      auto job = [&](int m) {
+        slot[static_cast<std::size_t>(m)] = round * 10 + m;  // phase 1: own slot only
+        team.sync();
+        long sum = 0;  // phase 2: every slot is written (the barrier orders the phases)
+        for (int u = 0; u < size; ++u) sum += slot[static_cast<std::size_t>(u)];
+        seen[static_cast<std::size_t>(m)] = sum;
+      };
+      team.run(job);
+      const long expect = size * round * 10L + size * (size - 1) / 2;
+      for (int m = 0; m < size; ++m)
+        ASSERT_EQ(seen[static_cast<std::size_t>(m)], expect) << "size " << size << " round " << round;
+    }
+  }
+  EXPECT_THROW(ThreadTeam(0), std::invalid_argument);
+}
+
+TEST(ThreadTeam, RunReturnsOnlyWhenAllMembersFinished) {
+  ThreadTeam team(2);
+  std::atomic<int> done{0};
+  for (int round = 0; round < 500; ++round) {
+    done = 0;
+    auto job = [&](int /*m*/) { done.fetch_add(1); };
+    team.run(job);
+    ASSERT_EQ(done.load(), 2);
+  }
+}
+
+}  // namespace
+}  // namespace granular::dem
