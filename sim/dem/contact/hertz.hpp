@@ -37,7 +37,8 @@ namespace granular::dem::contact {
 /// x'' = -x^(3/2) - alpha x^(1/4) x' from x = 0, x' = 1: e depends on alpha alone, not on V.
 /// This closed form gives its restitution when the contact ends as the overlap returns to 0
 /// (the attractive end of the force is kept, as in LAMMPS without limit_damping); it matches
-/// a direct integration of that equation to 1e-10 (tests/dem/hertz_restitution_test.cpp).
+/// an 8th-order integration of that equation to better than 1e-8 (the bound of
+/// tests/dem/hertz_restitution_test.cpp).
 /// It is the form of LAMMPS's later `coeff_restitution` damping for Hertz.
 [[nodiscard]] inline double hertz_restitution_damping(double e) {
   const double l = std::log(e);
