@@ -662,6 +662,14 @@ class EdmdEngine final : public core::Engine {
     bool run[2];    ///< [across]: the 3 x cells are consecutive, in one row, with one image shift
   };
 
+  /// x shift of the image of the opposite boundary layer's column `column` nearest to x, seen
+  /// across the sliding face on `side` (+1: above the top layer, -1: below the bottom one).
+  [[nodiscard]] double across_shift_x(double side, std::int32_t column, double x) const {
+    const double shift = side * offset_now_;
+    const double centre = -0.5 * box_.length[0] + (column + 0.5) * cw_[0] + shift - x;
+    return shift - box_.length[0] * round_to_int(centre * inv_len_[0]);
+  }
+
   NeighbourPlan make_plan(std::size_t i, const Vec3& xi) const {
     NeighbourPlan p{};
     const Int3& c = cell_[i];
@@ -710,9 +718,7 @@ class EdmdEngine final : public core::Engine {
           for (int m = 0; m < 3; ++m) {
             const std::int32_t sxc = (strip_[i] + m - 1 + nc_[0]) % nc_[0];
             p.cx[1][m] = sxc;
-            const double shift = side * offset_now_;
-            const double centre = -0.5 * L[0] + (sxc + 0.5) * cw_[0] + shift - xi[0];
-            p.sx[1][m] = shift - L[0] * round_to_int(centre * inv_len_[0]);
+            p.sx[1][m] = across_shift_x(side, sxc, xi[0]);
           }
         }
       }
@@ -935,7 +941,6 @@ class EdmdEngine final : public core::Engine {
     const bool top = cell_[i][2] == nc_[2] - 1;
     const double side = top ? 1.0 : -1.0;
     const std::int32_t cz = top ? 0 : nc_[2] - 1;
-    const double shift = side * offset_now_;
     const double bz = side * L[2] - xi[2];
     const double ux = vi[0] - side * phys_.shear_rate * L[2];
     std::int32_t cx[2];
@@ -943,9 +948,8 @@ class EdmdEngine final : public core::Engine {
     int n_col = 0;
     for (int m = m_lo; m <= m_hi; m += step) {
       const std::int32_t c = (strip_[i] + m + 2 * nc_[0]) % nc_[0];
-      const double centre = -0.5 * L[0] + (c + 0.5) * cw_[0] + shift - xi[0];
       cx[n_col] = c;
-      bx[n_col++] = shift - L[0] * round_to_int(centre * inv_len_[0]) - xi[0];
+      bx[n_col++] = across_shift_x(side, c, xi[0]) - xi[0];
     }
     ScanList list;
     for (int ky = y0; ky <= y1; ++ky) {
