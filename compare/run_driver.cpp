@@ -175,7 +175,10 @@ nlohmann::json walls_summary(const core::Scene& scene, const core::ParticleState
   j["solid_fraction_with_walls"] = core::bounded_solid_fraction(st.size(), walls, st.box.length);
   j["bin_star"] = ws.bin();
   j["bins"] = ws.closed_bins();
-  auto est = [&](const std::string& k) { return errors("walls." + k, ws.series().at(k)); };
+  // The error analysis names each quantity by its path in summary.json (walls.top.P_zz_star).
+  auto est = [&](const std::string& path, const std::string& series) {
+    return errors("walls." + path, ws.series().at(series));
+  };
   for (std::size_t w = 0; w < 2; ++w) {
     const std::string name = w == 0 ? "bottom" : "top";
     nlohmann::json b;
@@ -183,7 +186,7 @@ nlohmann::json walls_summary(const core::Scene& scene, const core::ParticleState
     b["velocity_star"] = walls[w].velocity_x;
     for (const char* a : {"x", "y", "z"}) {
       const std::string k = std::string("P_") + a + "z";
-      auto [m, e] = est(k + "_" + name);
+      auto [m, e] = est(name + "." + k + "_star", k + "_" + name);
       b[k + "_star"] = m;
       b[k + "_star_err"] = e;
     }
@@ -205,7 +208,7 @@ nlohmann::json walls_summary(const core::Scene& scene, const core::ParticleState
     j[name] = b;
   }
   for (const char* k : {"power_in", "dissipation"}) {
-    auto [m, e] = est(k);
+    auto [m, e] = est(std::string(k) + "_star", k);
     j[std::string(k) + "_star"] = m;
     j[std::string(k) + "_star_err"] = e;
   }

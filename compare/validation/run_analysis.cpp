@@ -472,17 +472,10 @@ json RunAnalysis::record(const std::string& summary_json) const {
         return;
       }
       const json& w = side ? walls.at(side) : walls;
-      // The series behind a *_star key (compare/run_driver.cpp, walls_summary): P_zz_top,
-      // power_in; the friction is a ratio of two of them.
-      std::string note;
-      const std::string tail = "_star";
-      if (key.size() > tail.size() && key.compare(key.size() - tail.size(), tail.size(), tail) == 0) {
-        std::string series = key.substr(0, key.size() - tail.size());
-        if (side) series += std::string("_") + side;
-        note = error_note("walls." + series);
-      }
-      meas[name] =
-          measurement(get_num(w.value(key, json())), get_num(w.value(key + "_err", json())), note);
+      // The error analysis names the quantity by its summary path (walls.top.P_zz_star); the
+      // friction, a ratio of two of them, has no entry of its own.
+      meas[name] = measurement(get_num(w.value(key, json())), get_num(w.value(key + "_err", json())),
+                               error_note("walls." + (side ? std::string(side) + "." : "") + key));
     };
     for (const char* side : {"bottom", "top"}) {
       wall(std::string("wall_P_star_zz_") + side, side, "P_zz_star");

@@ -416,7 +416,7 @@ core::Scene convert(const toml::table& root) {
   s.output.checkpoint_interval = duration(o, "checkpoint_interval");
   s.output.wall_stress_interval = duration(o, "wall_stress_interval");
   s.output.progress_interval_s = o.quantity("progress_interval", "time", 2.0);
-  s.output.block_count = static_cast<int>(o.integer("blocks", 128, 2, 10000));
+  s.output.block_count = static_cast<int>(o.integer("blocks", s.output.block_count, 2, 10000));
   o.finish();
   if (const auto it = strain_given.find("output.wall_stress_interval");
       it != strain_given.end() && it->second != 0.0 &&
