@@ -471,25 +471,28 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
   // a stop request (the engine's restart data continues exactly from either).
   auto write_checkpoint = [&](std::int64_t next_sample) {
     if (ck_path.empty()) return;
-    io::CheckpointData out;
-    out.state = engine->state();
-    out.extra = engine->restart_extra();
-    out.counters = engine->counters();
-    out.engine = engine->name();
-    out.scene_toml = scene.source_text;
-    out.code_version = opt.code_version;
-    for (const auto& [k, v] : basic.series()) out.accumulators["basic." + k] = v;
-    out.accumulators["basic_interval"] = basic.interval_state();
+    std::map<std::string, std::vector<double>> acc;
+    for (const auto& [k, v] : basic.series()) acc["basic." + k] = v;
+    acc["basic_interval"] = basic.interval_state();
     if (wall_stress) {
-      for (const auto& [k, v] : wall_stress->series()) out.accumulators["wall_stress." + k] = v;
-      out.accumulators["wall_stress_open"] = wall_stress->open_bin_state();
+      for (const auto& [k, v] : wall_stress->series()) acc["wall_stress." + k] = v;
+      acc["wall_stress_open"] = wall_stress->open_bin_state();
     }
-    out.accumulators[kDriverKeys[0]] = {static_cast<double>(next_sample)};
-    out.accumulators[kDriverKeys[1]] = {static_cast<double>(production_collisions_start)};
-    out.accumulators[kDriverKeys[2]] = {prev.wall_time_s + seconds_since(t_loop)};
-    out.accumulators[kDriverKeys[3]] = {prev.init_wall_time_s + init_wall};
-    out.accumulators[kDriverKeys[4]] = {static_cast<double>(segment)};
-    out.accumulators[kDriverKeys[5]] = {dt_sample};
+    acc[kDriverKeys[0]] = {static_cast<double>(next_sample)};
+    acc[kDriverKeys[1]] = {static_cast<double>(production_collisions_start)};
+    acc[kDriverKeys[2]] = {prev.wall_time_s + seconds_since(t_loop)};
+    acc[kDriverKeys[3]] = {prev.init_wall_time_s + init_wall};
+    acc[kDriverKeys[4]] = {static_cast<double>(segment)};
+    acc[kDriverKeys[5]] = {dt_sample};
+    // The state and the engine's arrays go to the file by reference (no copy of the run).
+    const io::CheckpointSource out{engine->state(),
+                                   [&](core::RestartSink& sink) { engine->write_restart(sink); },
+                                   engine->counters(),
+                                   engine->name(),
+                                   scene.source_text,
+                                   opt.code_version,
+                                   {},
+                                   acc};
     io::write_checkpoint(ck_path, out);
   };
 

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,28 @@ struct RestartExtra {
   std::map<std::string, std::vector<std::int64_t>> integer;
 };
 
+/// Receives an engine's restart arrays one at a time (Engine::write_restart): a checkpoint
+/// writer puts each into the file as it comes, so the engine never holds a copy of all of them.
+/// A span is valid only during the call. Names are unique within real and within integer.
+class RestartSink {
+ public:
+  virtual ~RestartSink() = default;
+  virtual void real(const std::string& name, std::span<const double> values) = 0;
+  virtual void integer(const std::string& name, std::span<const std::int64_t> values) = 0;
+};
+
+/// A sink that keeps copies of the arrays (tests, and hand-overs between engines in memory).
+class RestartCollector final : public RestartSink {
+ public:
+  void real(const std::string& name, std::span<const double> values) override {
+    extra.real[name].assign(values.begin(), values.end());
+  }
+  void integer(const std::string& name, std::span<const std::int64_t> values) override {
+    extra.integer[name].assign(values.begin(), values.end());
+  }
+  RestartExtra extra;
+};
+
 class Engine {
  public:
   virtual ~Engine() = default;
@@ -57,7 +80,15 @@ class Engine {
     return std::numeric_limits<double>::quiet_NaN();
   }
   /// Restart support: extra state, and replacing the state (after construction).
-  [[nodiscard]] virtual RestartExtra restart_extra() const { return {}; }
+  /// Hands the engine-specific restart data (named arrays) to `sink`, one array at a time;
+  /// restore() takes them back as a RestartExtra. Engines without such data put nothing.
+  virtual void write_restart(RestartSink& /*sink*/) const {}
+  /// The same arrays, collected into copies.
+  [[nodiscard]] RestartExtra restart_extra() const {
+    RestartCollector c;
+    write_restart(c);
+    return std::move(c.extra);
+  }
   virtual void restore(const ParticleState& state, const RestartExtra& extra) = 0;
   /// Bytes held by the engine's particle, event and neighbour data (benchmarks, reports).
   [[nodiscard]] virtual std::size_t memory_bytes() const { return 0; }

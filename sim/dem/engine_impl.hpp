@@ -202,27 +202,33 @@ class Engine final : public DemEngine {
     return e;
   }
 
-  [[nodiscard]] core::RestartExtra restart_extra() const override {
-    core::RestartExtra x;
-    x.real["dem.y"] = y_;
-    x.real["dem.f"] = f_;
-    x.real["dem.tq"] = tq_;
-    x.real["dem.damping"] = damping_;
-    x.real["dem.x_ref"] = x_ref_;
-    x.real["dem.le_shift"] = le_shift_;
+  void write_restart(core::RestartSink& sink) const override {
+    sink.real("dem.y", y_);  // the engine's own arrays, without copies
+    sink.real("dem.f", f_);
+    sink.real("dem.tq", tq_);
+    sink.real("dem.damping", damping_);
+    sink.real("dem.x_ref", x_ref_);
+    sink.real("dem.le_shift", le_shift_);
     const double h = dp_ ? dp_->last_step() : 0.0;
-    x.real["dem.scalars"] = {time_, t_ref_, offset_ref_, set_.dt, h};
-    x.integer["dem.offsets"] = list_.offsets;
-    x.integer["dem.partner"].assign(list_.partner.begin(), list_.partner.end());
-    x.integer["dem.image"].assign(list_.image.begin(), list_.image.end());
-    x.integer["dem.active"].assign(active_.begin(), active_.end());
-    auto& im = x.integer["dem.images"];
-    im.resize(3 * n_);
+    const std::vector<double> scalars = {time_, t_ref_, offset_ref_, set_.dt, h};
+    sink.real("dem.scalars", scalars);
+    sink.integer("dem.offsets", list_.offsets);
+    {
+      std::vector<std::int64_t> wide(list_.partner.begin(), list_.partner.end());
+      sink.integer("dem.partner", wide);
+      wide.assign(list_.image.begin(), list_.image.end());
+      sink.integer("dem.image", wide);
+      wide.assign(active_.begin(), active_.end());
+      sink.integer("dem.active", wide);
+    }
+    std::vector<std::int64_t> im(3 * n_);
     for (std::size_t i = 0; i < n_; ++i)
       for (int d = 0; d < 3; ++d) im[3 * i + d] = image_[i][d];
-    x.integer["dem.counters"] = {counters_.events, counters_.collisions, counters_.steps,
-                                 counters_.force_evaluations, builds_};
-    return x;
+    sink.integer("dem.images", im);
+    const std::vector<std::int64_t> counters = {counters_.events, counters_.collisions,
+                                                counters_.steps, counters_.force_evaluations,
+                                                builds_};
+    sink.integer("dem.counters", counters);
   }
 
   void restore(const core::ParticleState& state, const core::RestartExtra& extra) override {

@@ -175,48 +175,66 @@ class EdmdEngine final : public core::Engine {
   /// engine's complete internal state (stored delayed states, pending events, collision
   /// counters, labels and the within-cell order of the cell store), so that restore() continues
   /// exactly where the run stood, at any sample, without re-predicting anything.
-  [[nodiscard]] core::RestartExtra restart_extra() const override {
-    core::RestartExtra e = relabel_extra();
-    auto& hot = e.real["edmd.hot"];
-    auto& ev_t = e.real["edmd.event_times"];
-    auto& le = e.real["edmd.le_shift"];
-    auto& tl = e.real["edmd.t_last_collision"];
-    auto& ev_i = e.integer["edmd.events"];
-    auto& per = e.integer["edmd.labels"];
-    hot.reserve(7 * n_);
-    ev_t.reserve(2 * n_);
-    ev_i.reserve(3 * n_);
-    per.reserve(11 * n_);
-    for (std::size_t k = 0; k < n_; ++k) {
+  void write_restart(core::RestartSink& sink) const override {
+    // One array at a time, each built and handed over before the next (the peak is the
+    // largest array, not all of them: a checkpoint writes each into the file as it comes).
+    {
+      const core::RestartExtra rel = relabel_extra();
+      for (const auto& [name, v] : rel.real) sink.real(name, v);
+      for (const auto& [name, v] : rel.integer) sink.integer(name, v);
+    }
+    std::vector<double> real;
+    std::vector<std::int64_t> integer;
+    auto put_real = [&](const char* name, std::size_t per, auto&& fill) {
+      real.clear();
+      real.reserve(per * n_);
+      for (std::size_t k = 0; k < n_; ++k) fill(k, real);
+      sink.real(name, real);
+    };
+    auto put_integer = [&](const char* name, std::size_t per, auto&& fill) {
+      integer.clear();
+      integer.reserve(per * n_);
+      for (std::size_t k = 0; k < n_; ++k) fill(k, integer);
+      sink.integer(name, integer);
+    };
+    put_real("edmd.hot", 7, [&](std::size_t k, std::vector<double>& out) {
       const HotSlot& h = rows_.at(k);
-      for (int d = 0; d < 3; ++d) hot.push_back(h.x[d]);
-      for (int d = 0; d < 3; ++d) hot.push_back(h.v[d]);
-      hot.push_back(h.t);
-      ev_t.push_back(events_[k].t_coll);
-      ev_t.push_back(events_[k].t_transit);
-      ev_i.push_back(events_[k].partner);
-      ev_i.push_back(events_[k].partner_count);
-      ev_i.push_back(events_[k].transit_kind);
-      per.push_back(id_[k]);
-      per.push_back(rows_.slot_of(k));
-      for (int d = 0; d < 3; ++d) per.push_back(cell_[k][d]);
-      for (int d = 0; d < 3; ++d) per.push_back(image_[k][d]);
-      per.push_back(strip_[k]);
-      per.push_back(ncoll_[k]);
-      per.push_back(rapid_[k]);
-      le.push_back(le_shift_[k]);
-      tl.push_back(t_last_coll_[k]);
-    }
-    if constexpr (kRough) {
-      auto& sp = e.real["edmd.spin"];
-      sp.reserve(3 * n_);
-      for (std::size_t k = 0; k < n_; ++k)
-        for (int d = 0; d < 3; ++d) sp.push_back(spin_[k][d]);
-    }
-    e.real["edmd.scalars"] = {time_, now_, last_event_time_, t0_};
-    e.integer["edmd.scalars"] = {stalled_, next_relabel_,
-                                 static_cast<std::int64_t>(rows_.capacity())};
-    return e;
+      for (int d = 0; d < 3; ++d) out.push_back(h.x[d]);
+      for (int d = 0; d < 3; ++d) out.push_back(h.v[d]);
+      out.push_back(h.t);
+    });
+    put_real("edmd.event_times", 2, [&](std::size_t k, std::vector<double>& out) {
+      out.push_back(events_[k].t_coll);
+      out.push_back(events_[k].t_transit);
+    });
+    put_real("edmd.le_shift", 1,
+             [&](std::size_t k, std::vector<double>& out) { out.push_back(le_shift_[k]); });
+    put_real("edmd.t_last_collision", 1,
+             [&](std::size_t k, std::vector<double>& out) { out.push_back(t_last_coll_[k]); });
+    if constexpr (kRough)
+      put_real("edmd.spin", 3, [&](std::size_t k, std::vector<double>& out) {
+        for (int d = 0; d < 3; ++d) out.push_back(spin_[k][d]);
+      });
+    std::vector<double>().swap(real);
+    put_integer("edmd.events", 3, [&](std::size_t k, std::vector<std::int64_t>& out) {
+      out.push_back(events_[k].partner);
+      out.push_back(events_[k].partner_count);
+      out.push_back(events_[k].transit_kind);
+    });
+    put_integer("edmd.labels", 11, [&](std::size_t k, std::vector<std::int64_t>& out) {
+      out.push_back(id_[k]);
+      out.push_back(rows_.slot_of(k));
+      for (int d = 0; d < 3; ++d) out.push_back(cell_[k][d]);
+      for (int d = 0; d < 3; ++d) out.push_back(image_[k][d]);
+      out.push_back(strip_[k]);
+      out.push_back(ncoll_[k]);
+      out.push_back(rapid_[k]);
+    });
+    const std::vector<double> scalars = {time_, now_, last_event_time_, t0_};
+    sink.real("edmd.scalars", scalars);
+    const std::vector<std::int64_t> iscalars = {stalled_, next_relabel_,
+                                                static_cast<std::int64_t>(rows_.capacity())};
+    sink.integer("edmd.scalars", iscalars);
   }
 
   /// Restores a run: exactly from restart_extra()'s internal state when the extra data holds it

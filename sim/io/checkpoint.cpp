@@ -32,7 +32,7 @@ constexpr std::array<std::pair<const char*, std::int64_t core::EngineCounters::*
     {"force_evaluations", &core::EngineCounters::force_evaluations},
 }};
 
-using detail::flatten;
+using detail::flat_view;
 
 void check_name(const std::string& kind, const std::string& name) {
   if (name.empty() || name == "." || name.find('/') != std::string::npos) {
@@ -61,35 +61,68 @@ h5::DatasetOptions checked() {
   return o;
 }
 
-/// Named arrays of one group, each under its checksum, plus the manifest (names and lengths).
-template <typename T>
-void write_named(const h5::Group& g, const std::map<std::string, std::vector<T>>& arrays) {
-  std::vector<std::string> names;
-  std::vector<std::int64_t> lengths;
-  for (const auto& [name, values] : arrays) {
-    g.write_dataset(name, std::span<const T>(values), {}, checked());
-    names.push_back(name);
-    lengths.push_back(static_cast<std::int64_t>(values.size()));
+/// Puts named arrays into one group as they come, each under its checksum, and at the end the
+/// group's manifest (names and lengths).
+class GroupSink final : public core::RestartSink {
+ public:
+  GroupSink(h5::Group g, std::string kind) : g_(std::move(g)), kind_(std::move(kind)) {}
+  void real(const std::string& name, std::span<const double> values) override { put(name, values); }
+  void integer(const std::string& name, std::span<const std::int64_t> values) override {
+    put(name, values);
   }
-  g.set_attr(kManifestNames, std::span<const std::string>(names));
-  g.set_attr(kManifestLengths, std::span<const std::int64_t>(lengths));
-}
+  void finish() const {
+    g_.set_attr(kManifestNames, std::span<const std::string>(names_));
+    g_.set_attr(kManifestLengths, std::span<const std::int64_t>(lengths_));
+  }
+
+ private:
+  template <typename T>
+  void put(const std::string& name, std::span<const T> values) {
+    check_name(kind_, name);
+    if (std::find(names_.begin(), names_.end(), name) != names_.end())
+      throw std::invalid_argument("checkpoint " + kind_ + ": array '" + name + "' given twice");
+    g_.write_dataset(name, values, {}, checked());
+    names_.push_back(name);
+    lengths_.push_back(static_cast<std::int64_t>(values.size()));
+  }
+  h5::Group g_;
+  std::string kind_;
+  std::vector<std::string> names_;
+  std::vector<std::int64_t> lengths_;
+};
+
+/// Puts the engine's restart arrays into the two groups of restart_extra (by element type).
+class ExtraSink final : public core::RestartSink {
+ public:
+  ExtraSink(GroupSink& real, GroupSink& integer) : real_(real), integer_(integer) {}
+  void real(const std::string& name, std::span<const double> values) override {
+    real_.real(name, values);
+  }
+  void integer(const std::string& name, std::span<const std::int64_t> values) override {
+    integer_.integer(name, values);
+  }
+
+ private:
+  GroupSink& real_;
+  GroupSink& integer_;
+};
 
 /// Builds the checkpoint as an HDF5 file in memory: no HDF5 call touches the disk (so a full
 /// disk cannot make one fail), and the file is complete and closed before its bytes go to
-/// write_file_atomically, where every write is checked.
-void build_in_memory(const std::string& path, const CheckpointData& data, h5::MemoryImage& image) {
-  const core::ParticleState& s = data.state;
+/// write_file_atomically, where every write is checked. Every array goes from its owner (the
+/// state, the engine's sink) straight into the image, without an intermediate copy.
+void build_in_memory(const std::string& path, const CheckpointSource& src, h5::MemoryImage& image) {
+  const core::ParticleState& s = src.state;
   const std::uint64_t n = s.size();
   h5::File file = h5::File::create_in_memory(path, image);
   file.set_attr("format", kFormatName);
   file.set_attr("format_version", kCheckpointFormatVersion);
 
   const h5::Group meta = file.create_group("meta");
-  meta.set_attr("engine", data.engine);
-  meta.set_attr("code_version", data.code_version);
-  meta.write_string_dataset("scene_toml", data.scene_toml, true);
-  meta.write_string_dataset("rng_state", data.rng_state, true);
+  meta.set_attr("engine", src.engine);
+  meta.set_attr("code_version", src.code_version);
+  meta.write_string_dataset("scene_toml", src.scene_toml, true);
+  meta.write_string_dataset("rng_state", src.rng_state, true);
 
   const h5::Group state = file.create_group("state");
   state.set_attr("time", s.time);
@@ -101,20 +134,25 @@ void build_in_memory(const std::string& path, const CheckpointData& data, h5::Me
   state.set_attr("particle_count", static_cast<std::int64_t>(n));
   const std::array<double, 3> box = {s.box.length[0], s.box.length[1], s.box.length[2]};
   state.write_dataset("box_length", std::span<const double>(box), {}, checked());
-  state.write_dataset("x", std::span<const double>(flatten(s.x)), {n, 3}, checked());
-  state.write_dataset("v", std::span<const double>(flatten(s.v)), {n, 3}, checked());
-  state.write_dataset("omega", std::span<const double>(flatten(s.omega)), {s.omega.size(), 3},
-                      checked());
-  state.write_dataset("image", std::span<const std::int32_t>(flatten(s.image)), {n, 3}, checked());
+  state.write_dataset("x", flat_view(s.x), {n, 3}, checked());
+  state.write_dataset("v", flat_view(s.v), {n, 3}, checked());
+  state.write_dataset("omega", flat_view(s.omega), {s.omega.size(), 3}, checked());
+  state.write_dataset("image", flat_view(s.image), {n, 3}, checked());
   state.write_dataset("le_shift_x", std::span<const double>(s.le_shift_x), {}, checked());
   state.write_dataset("species", std::span<const std::uint8_t>(s.species), {}, checked());
 
   const h5::Group counters = file.create_group("counters");
-  for (const auto& [name, member] : kCounters) counters.set_attr(name, data.counters.*member);
+  for (const auto& [name, member] : kCounters) counters.set_attr(name, src.counters.*member);
 
-  write_named(file.create_group("restart_extra/real"), data.extra.real);
-  write_named(file.create_group("restart_extra/integer"), data.extra.integer);
-  write_named(file.create_group("accumulators"), data.accumulators);
+  GroupSink real(file.create_group("restart_extra/real"), "restart_extra.real");
+  GroupSink integer(file.create_group("restart_extra/integer"), "restart_extra.integer");
+  ExtraSink extra(real, integer);
+  if (src.extra) src.extra(extra);
+  real.finish();
+  integer.finish();
+  GroupSink acc(file.create_group("accumulators"), "accumulator");
+  for (const auto& [name, values] : src.accumulators) acc.real(name, values);
+  acc.finish();
   file.close();
   // The groups above close at return; the file (and with it the image) is complete only then.
 }
@@ -263,17 +301,27 @@ std::map<std::string, std::vector<T>> read_named(const Reader& r, const std::str
 
 }  // namespace
 
-void write_checkpoint(const std::string& path, const CheckpointData& data) {
-  check_array_lengths(data.state);
-  for (const auto& [name, v] : data.extra.real) check_name("restart_extra.real", name);
-  for (const auto& [name, v] : data.extra.integer) check_name("restart_extra.integer", name);
-  for (const auto& [name, v] : data.accumulators) check_name("accumulator", name);
-
+void write_checkpoint(const std::string& path, const CheckpointSource& src) {
+  check_array_lengths(src.state);
   h5::MemoryImage image;
-  build_in_memory(path, data, image);
+  build_in_memory(path, src, image);
   if (!image.complete())
     throw h5::Hdf5Error("checkpoint '" + path + "': in-memory file not closed");
   write_file_atomically(path, image.bytes());
+}
+
+void write_checkpoint(const std::string& path, const CheckpointData& data) {
+  // Names are checked before anything is built (the sinks check them again as they come).
+  for (const auto& [name, v] : data.extra.real) check_name("restart_extra.real", name);
+  for (const auto& [name, v] : data.extra.integer) check_name("restart_extra.integer", name);
+  for (const auto& [name, v] : data.accumulators) check_name("accumulator", name);
+  CheckpointSource src{data.state, {}, data.counters, data.engine, data.scene_toml,
+                       data.code_version, data.rng_state, data.accumulators};
+  src.extra = [&data](core::RestartSink& sink) {
+    for (const auto& [name, v] : data.extra.real) sink.real(name, v);
+    for (const auto& [name, v] : data.extra.integer) sink.integer(name, v);
+  };
+  write_checkpoint(path, src);
 }
 
 CheckpointData read_checkpoint(const std::string& path) {

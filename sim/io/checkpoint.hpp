@@ -39,6 +39,7 @@
 /// interrupted write leaves the previous checkpoint intact and the temporary file removed (after
 /// a kill it stays behind; remove_stale_temp_files deletes it).
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -63,6 +64,21 @@ struct CheckpointData {
   std::map<std::string, std::vector<double>> accumulators;  ///< observer accumulators
 };
 
+/// What a checkpoint holds, by reference: write_checkpoint puts each array into the file
+/// straight from its owner (the engine's synchronised state, the engine's restart sink, the
+/// observers' accumulators), so writing one costs no copy of the run's data.
+struct CheckpointSource {
+  const core::ParticleState& state;
+  /// Puts the engine-specific restart arrays (e.g. `[&](auto& s) { engine.write_restart(s); }`).
+  std::function<void(core::RestartSink&)> extra;
+  core::EngineCounters counters;
+  std::string engine;
+  std::string scene_toml;
+  std::string code_version;
+  std::string rng_state;
+  const std::map<std::string, std::vector<double>>& accumulators;
+};
+
 /// A checkpoint file that cannot be read: missing file, wrong format or version, missing or
 /// malformed field. The message names the file and the field.
 class CheckpointError : public std::runtime_error {
@@ -85,6 +101,9 @@ class CheckpointError : public std::runtime_error {
 /// h5::Hdf5Error if HDF5 cannot build the file; in every failure case the previous file at
 /// `path` is left untouched and no temporary file remains.
 void write_checkpoint(const std::string& path, const CheckpointData& data);
+/// The same from references (see CheckpointSource); the same errors, and a name given twice
+/// by the sink is a std::invalid_argument.
+void write_checkpoint(const std::string& path, const CheckpointSource& source);
 
 /// Reads a checkpoint written by write_checkpoint (format versions 1 and 2). Throws
 /// CheckpointError naming the file and the field for a missing, malformed or inconsistent field

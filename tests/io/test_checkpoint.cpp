@@ -188,6 +188,37 @@ TEST(Checkpoint, OverwriteReplacesAndFailedWriteKeepsPrevious) {
   expect_equal(b, read_checkpoint(path));
 }
 
+TEST(Checkpoint, ArraysStreamedFromASinkRoundTripAndDuplicatesAreRefused) {
+  const ScratchDir dir;
+  const std::string path = dir.file("ckpt.h5");
+  const CheckpointData d = make_data(300, true, true);
+  // The engine's arrays come one by one from the callback, not from a RestartExtra copy.
+  const CheckpointSource src{d.state,
+                             [&d](core::RestartSink& sink) {
+                               for (const auto& [name, v] : d.extra.real) sink.real(name, v);
+                               for (const auto& [name, v] : d.extra.integer) sink.integer(name, v);
+                             },
+                             d.counters, d.engine, d.scene_toml, d.code_version, d.rng_state,
+                             d.accumulators};
+  write_checkpoint(path, src);
+  ASSERT_FALSE(d.extra.real.empty());
+  ASSERT_FALSE(d.extra.integer.empty());
+  expect_equal(d, read_checkpoint(path));
+
+  // A sink that puts one name twice (or a bad name) fails; the previous file stays.
+  const std::vector<double> one = {1.0};
+  for (const std::string name : {"twice", "a/b"}) {
+    CheckpointSource bad = src;
+    bad.extra = [&](core::RestartSink& sink) {
+      sink.real("twice", one);
+      sink.real(name, one);
+    };
+    EXPECT_THROW(write_checkpoint(path, bad), std::invalid_argument) << name;
+    EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+    expect_equal(d, read_checkpoint(path));
+  }
+}
+
 /// Reads `path` expecting a CheckpointError that names the file and `field`.
 void expect_error(const std::string& path, const std::string& field) {
   try {
