@@ -21,6 +21,17 @@ constexpr std::size_t kWriteChunk = std::size_t{1} << 20;
 
 std::atomic<int> g_fail_countdown{0};  // > 0: the write that brings it to 0 fails
 std::atomic<int> g_fail_errno{0};
+std::atomic<int> g_fail_sync_errno{0};  // != 0: the next fsync of a file fails with it, once
+
+/// fsync(2) of a file, or the failure armed by the test hook.
+int checked_fsync(int fd) {
+  const int armed = g_fail_sync_errno.exchange(0);
+  if (armed != 0) {
+    errno = armed;
+    return -1;
+  }
+  return ::fsync(fd);
+}
 
 [[noreturn]] void throw_errno(int err, const std::string& what, const std::string& path) {
   throw std::system_error(err, std::generic_category(), what + " '" + path + "'");
@@ -64,19 +75,15 @@ void sync_directory(const std::string& dir) {
 constexpr std::array<std::string_view, 5> kOutputExtensions = {".h5", ".json", ".csv", ".txt",
                                                                ".toml"};
 
-}  // namespace
 
-void write_file_atomically(const std::string& path, std::span<const std::byte> bytes) {
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw_errno(errno, "cannot create", tmp);
-  try {
-    write_all(fd, bytes, tmp);
-    if (::fsync(fd) != 0) throw_errno(errno, "fsync", tmp);
-  } catch (...) {
+/// The second half of every atomic replacement: fsync and close `fd` (the open temporary file
+/// `tmp`), rename it over `path`, sync the directory. Removes `tmp` on any failure.
+void sync_and_rename(int fd, const std::string& tmp, const std::string& path) {
+  if (checked_fsync(fd) != 0) {
+    const int err = errno;
     ::close(fd);
     ::unlink(tmp.c_str());
-    throw;
+    throw_errno(err, "fsync", tmp);
   }
   // close() may report a deferred write error (NFS, quota); the file is then not trustworthy.
   if (::close(fd) != 0) {
@@ -92,6 +99,32 @@ void write_file_atomically(const std::string& path, std::span<const std::byte> b
   std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (parent.empty()) parent = ".";
   sync_directory(parent.string());
+}
+
+}  // namespace
+
+void write_file_atomically(const std::string& path, std::span<const std::byte> bytes) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw_errno(errno, "cannot create", tmp);
+  try {
+    write_all(fd, bytes, tmp);
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  sync_and_rename(fd, tmp, path);
+}
+
+void commit_file_atomically(const std::string& tmp, const std::string& path) {
+  const int fd = ::open(tmp.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw_errno(err, "cannot open", tmp);
+  }
+  sync_and_rename(fd, tmp, path);
 }
 
 void write_text_file_atomically(const std::string& path, const std::string& text) {
@@ -124,6 +157,7 @@ void fail_nth_write_for_testing(int nth, int error) {
   g_fail_errno.store(error);
   g_fail_countdown.store(std::max(nth, 0));
 }
+void fail_next_sync_for_testing(int error) { g_fail_sync_errno.store(error); }
 }  // namespace detail
 
 }  // namespace granular::io

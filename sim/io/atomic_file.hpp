@@ -20,6 +20,11 @@ namespace granular::io {
 /// code carries errno, e.g. "write 'out/summary.json.tmp': No space left on device".
 void write_file_atomically(const std::string& path, std::span<const std::byte> bytes);
 
+/// The same replacement for a file that another library has written in full to
+/// `tmp` = `path + ".tmp"` (an HDF5 file written in place): fsync, checked close, rename over
+/// `path`, directory sync. On failure `tmp` is removed, `path` untouched; errors as above.
+void commit_file_atomically(const std::string& tmp, const std::string& path);
+
 /// Text form of write_file_atomically (the bytes of `text`, unchanged).
 void write_text_file_atomically(const std::string& path, const std::string& text);
 
@@ -35,6 +40,10 @@ namespace detail {
 /// fail with errno `error`, once; nth = 0 disarms it. Lets the tests exercise the failure path
 /// where a full file system cannot be arranged.
 void fail_nth_write_for_testing(int nth, int error);
+/// Test hook: makes the next fsync of a file (write_file_atomically, commit_file_atomically)
+/// fail with errno `error`, once; 0 disarms it. A full disk often shows only there (delayed
+/// allocation).
+void fail_next_sync_for_testing(int error);
 }  // namespace detail
 
 }  // namespace granular::io

@@ -61,6 +61,14 @@ h5::DatasetOptions checked() {
   return o;
 }
 
+/// Writes one dataset under its checksum and closes it at once (checked): a write failure of
+/// its data, which HDF5 may defer to the close, is reported here, with its cause.
+template <typename T>
+void put_dataset(const h5::Group& g, const std::string& name, std::span<const T> values,
+                 std::vector<std::uint64_t> shape = {}) {
+  g.write_dataset(name, values, std::move(shape), checked()).close();
+}
+
 /// Puts named arrays into one group as they come, each under its checksum, and at the end the
 /// group's manifest (names and lengths).
 class GroupSink final : public core::RestartSink {
@@ -81,7 +89,7 @@ class GroupSink final : public core::RestartSink {
     check_name(kind_, name);
     if (std::find(names_.begin(), names_.end(), name) != names_.end())
       throw std::invalid_argument("checkpoint " + kind_ + ": array '" + name + "' given twice");
-    g_.write_dataset(name, values, {}, checked());
+    put_dataset(g_, name, values);
     names_.push_back(name);
     lengths_.push_back(static_cast<std::int64_t>(values.size()));
   }
@@ -107,22 +115,20 @@ class ExtraSink final : public core::RestartSink {
   GroupSink& integer_;
 };
 
-/// Builds the checkpoint as an HDF5 file in memory: no HDF5 call touches the disk (so a full
-/// disk cannot make one fail), and the file is complete and closed before its bytes go to
-/// write_file_atomically, where every write is checked. Every array goes from its owner (the
-/// state, the engine's sink) straight into the image, without an intermediate copy.
-void build_in_memory(const std::string& path, const CheckpointSource& src, h5::MemoryImage& image) {
+/// Writes the checkpoint into `file` (new, empty) and closes it. Every array goes from its
+/// owner (the state, the engine's sink) straight into the file, without an intermediate copy
+/// and without an image of the whole file in memory.
+void build(h5::File file, const CheckpointSource& src) {
   const core::ParticleState& s = src.state;
   const std::uint64_t n = s.size();
-  h5::File file = h5::File::create_in_memory(path, image);
   file.set_attr("format", kFormatName);
   file.set_attr("format_version", kCheckpointFormatVersion);
 
   const h5::Group meta = file.create_group("meta");
   meta.set_attr("engine", src.engine);
   meta.set_attr("code_version", src.code_version);
-  meta.write_string_dataset("scene_toml", src.scene_toml, true);
-  meta.write_string_dataset("rng_state", src.rng_state, true);
+  meta.write_string_dataset("scene_toml", src.scene_toml, true).close();
+  meta.write_string_dataset("rng_state", src.rng_state, true).close();
 
   const h5::Group state = file.create_group("state");
   state.set_attr("time", s.time);
@@ -133,13 +139,13 @@ void build_in_memory(const std::string& path, const CheckpointSource& src, h5::M
   state.set_attr("wall_shift_x", std::span<const double>(s.box.wall_shift_x));
   state.set_attr("particle_count", static_cast<std::int64_t>(n));
   const std::array<double, 3> box = {s.box.length[0], s.box.length[1], s.box.length[2]};
-  state.write_dataset("box_length", std::span<const double>(box), {}, checked());
-  state.write_dataset("x", flat_view(s.x), {n, 3}, checked());
-  state.write_dataset("v", flat_view(s.v), {n, 3}, checked());
-  state.write_dataset("omega", flat_view(s.omega), {s.omega.size(), 3}, checked());
-  state.write_dataset("image", flat_view(s.image), {n, 3}, checked());
-  state.write_dataset("le_shift_x", std::span<const double>(s.le_shift_x), {}, checked());
-  state.write_dataset("species", std::span<const std::uint8_t>(s.species), {}, checked());
+  put_dataset(state, "box_length", std::span<const double>(box));
+  put_dataset(state, "x", flat_view(s.x), {n, 3});
+  put_dataset(state, "v", flat_view(s.v), {n, 3});
+  put_dataset(state, "omega", flat_view(s.omega), {s.omega.size(), 3});
+  put_dataset(state, "image", flat_view(s.image), {n, 3});
+  put_dataset(state, "le_shift_x", std::span<const double>(s.le_shift_x));
+  put_dataset(state, "species", std::span<const std::uint8_t>(s.species));
 
   const h5::Group counters = file.create_group("counters");
   for (const auto& [name, member] : kCounters) counters.set_attr(name, src.counters.*member);
@@ -153,8 +159,14 @@ void build_in_memory(const std::string& path, const CheckpointSource& src, h5::M
   GroupSink acc(file.create_group("accumulators"), "accumulator");
   for (const auto& [name, values] : src.accumulators) acc.real(name, values);
   acc.finish();
-  file.close();
-  // The groups above close at return; the file (and with it the image) is complete only then.
+  file.close();  // checked: a failed flush of the last data is an error here
+}
+
+/// Removes the temporary file of a failed write (a regular file only: a directory of that name
+/// is the user's and is left alone).
+void remove_temp(const std::string& tmp) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(tmp, ec)) std::filesystem::remove(tmp, ec);
 }
 
 /// Typed access to the fields of one open checkpoint; every failure names path and field.
@@ -303,11 +315,23 @@ std::map<std::string, std::vector<T>> read_named(const Reader& r, const std::str
 
 void write_checkpoint(const std::string& path, const CheckpointSource& src) {
   check_array_lengths(src.state);
-  h5::MemoryImage image;
-  build_in_memory(path, src, image);
-  if (!image.complete())
-    throw h5::Hdf5Error("checkpoint '" + path + "': in-memory file not closed");
-  write_file_atomically(path, image.bytes());
+  // Written in place into path.tmp (the file is never whole in memory), then synced and renamed
+  // over path: a reader sees the previous checkpoint or the new one, never a partial file.
+  const std::string tmp = path + ".tmp";
+  try {
+    build(h5::File::create(tmp, h5::FormatVersion::kV110), src);
+  } catch (const h5::Hdf5Error& e) {
+    remove_temp(tmp);
+    // A failed system call under HDF5 (a full disk) is a std::system_error naming the file,
+    // like every other failed write of the toolkit.
+    if (e.os_error() > 0)
+      throw std::system_error(e.os_error(), std::generic_category(), "write '" + tmp + "'");
+    throw;
+  } catch (...) {
+    remove_temp(tmp);
+    throw;
+  }
+  commit_file_atomically(tmp, path);
 }
 
 void write_checkpoint(const std::string& path, const CheckpointData& data) {

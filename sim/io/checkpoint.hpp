@@ -34,10 +34,12 @@
 /// (including NaN payloads, infinities and -0) round-trips exactly. Strings round-trip up to an
 /// embedded NUL (scene text and RNG states contain none).
 ///
-/// Writing is atomic: the file is built in memory, written to `path + ".tmp"` with every write
-/// checked, fsync'ed, then renamed over `path` (write_file_atomically), so a failed or
+/// Writing is atomic: HDF5 writes the file in place to `path + ".tmp"` (each array straight from
+/// its owner, never the whole file in memory), every dataset is closed with its write checked,
+/// then the file is fsync'ed and renamed over `path` (commit_file_atomically), so a failed or
 /// interrupted write leaves the previous checkpoint intact and the temporary file removed (after
-/// a kill it stays behind; remove_stale_temp_files deletes it).
+/// a kill it stays behind; remove_stale_temp_files deletes it). A failed system call (a full
+/// disk) is a std::system_error naming the temporary file.
 #include <cstdint>
 #include <functional>
 #include <map>

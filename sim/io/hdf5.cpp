@@ -54,6 +54,7 @@ class ErrorGuard {
 struct ErrorStack {
   std::string text;
   bool write_error = false;  ///< a low-level write to the file failed (disk full, EIO, ...)
+  int os_error = 0;          ///< errno of that write, from the driver's message (0: unknown)
   bool corruption = false;   ///< a checksum (Fletcher-32 of data, or of metadata) did not match
 };
 
@@ -68,6 +69,9 @@ herr_t collect_error(unsigned n, const H5E_error2_t* err, void* out) {
   auto& stack = *static_cast<ErrorStack*>(out);
   if (err->maj_num == H5E_IO && (err->min_num == H5E_WRITEERROR || err->min_num == H5E_SEEKERROR)) {
     stack.write_error = true;
+    // The sec2 driver says "..., errno = 28, error message = 'No space left on device', ...".
+    const char* at = err->desc != nullptr ? std::strstr(err->desc, "errno = ") : nullptr;
+    if (at != nullptr && stack.os_error == 0) stack.os_error = std::atoi(at + 8);
   }
   if (mentions_checksum(err->desc)) stack.corruption = true;
   if (n < 3 && err->desc != nullptr) {  // the innermost few messages say what went wrong
@@ -234,7 +238,7 @@ const bool g_shutdown_registered = [] {
     g_library_damaged.store(true);
     throw Hdf5CorruptionError(message + " (checksum mismatch: the stored data are corrupted)");
   }
-  throw Hdf5Error(message);
+  throw Hdf5Error(message, stack.os_error);
 }
 
 [[noreturn]] void fail_path(const std::string& what, const std::string& path) {
@@ -489,12 +493,14 @@ void Handle::close() {
   // Flush before closing: a write failure then happens here, where the file can still be
   // detached (see detach_file), and never inside the close, which HDF5 1.10 cannot recover from.
   std::string flush_error;
+  int flush_os_error = 0;
   const herr_t flushed = kind_ == Kind::kFile      ? H5Fflush(id, H5F_SCOPE_LOCAL)
                          : kind_ == Kind::kDataset ? H5Dflush(id)
                                                    : herr_t{0};
   if (flushed < 0) {
     const ErrorStack stack = take_error_stack();
     if (stack.write_error) detach_file(id);
+    flush_os_error = stack.os_error;
     flush_error = "cannot flush '" + where(id) + "' before closing it: " + stack.text;
   }
   herr_t status = 0;
@@ -510,7 +516,7 @@ void Handle::close() {
       break;
   }
   if (status < 0) throw Hdf5Error("cannot close HDF5 object: " + error_stack_text());
-  if (!flush_error.empty()) throw Hdf5Error(flush_error);
+  if (!flush_error.empty()) throw Hdf5Error(flush_error, flush_os_error);
 }
 
 // ---- Object: attributes ---------------------------------------------------------------------
@@ -1025,7 +1031,7 @@ constexpr std::size_t kCreateProbeBytes = 8192;
 /// here, before HDF5 touches the file; H5Fcreate then truncates the file and reuses the space.
 void probe_new_file(const std::string& path) {
   const auto error = [&](int err) {
-    return Hdf5Error("cannot create HDF5 file '" + path + "': " + std::strerror(err));
+    return Hdf5Error("cannot create HDF5 file '" + path + "': " + std::strerror(err), err);
   };
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw error(errno);
@@ -1050,105 +1056,15 @@ void probe_new_file(const std::string& path) {
 }
 }  // namespace
 
-File File::create(const std::string& path) {
+File File::create(const std::string& path, FormatVersion earliest) {
   probe_new_file(path);
   const ErrorGuard guard;
   const Temp fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  H5Pset_libver_bounds(fapl.get(),
+                       earliest == FormatVersion::kV110 ? H5F_LIBVER_V110 : H5F_LIBVER_V18,
+                       H5F_LIBVER_LATEST);
   const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
   if (f < 0) fail_path("cannot create HDF5 file", path);
-  return File(f);
-}
-
-// ---- in-memory files -----------------------------------------------------------------------
-//
-// The core driver keeps the file in one buffer that it grows by `increment` bytes per extension
-// and never trims. With an increment of 1 byte the last requested size is exactly the end of
-// the file; the callbacks below grow the real allocation geometrically, so the many small
-// extensions cost amortised O(1) each. At close the driver frees the buffer: the callback then
-// hands it to the MemoryImage instead, which owns it from there (no copy). (H5Fget_file_image of a file still open is no
-// substitute: in 1.10 it edits the superblock flags without updating the superblock checksum.)
-
-MemoryImage::~MemoryImage() {
-  std::free(buffer_.data);
-  std::free(file_);
-}
-
-void MemoryImage::finish() {
-  std::free(file_);
-  file_ = buffer_.data;
-  file_size_ = buffer_.size;
-  buffer_ = {};
-  complete_ = true;
-}
-
-namespace {
-MemoryImage::Buffer& buffer_of(void* udata) { return static_cast<MemoryImage*>(udata)->buffer(); }
-
-void* image_malloc(std::size_t size, H5FD_file_image_op_t /*op*/, void* udata) {
-  MemoryImage::Buffer& b = buffer_of(udata);
-  if (b.data != nullptr) return nullptr;  // one file per image
-  b.capacity = std::max<std::size_t>(size, 4096);
-  b.data = std::malloc(b.capacity);
-  b.size = size;
-  return b.data;
-}
-
-void* image_realloc(void* ptr, std::size_t size, H5FD_file_image_op_t /*op*/, void* udata) {
-  MemoryImage::Buffer& b = buffer_of(udata);
-  if (ptr != b.data) return nullptr;
-  if (size > b.capacity) {
-    // Growth by half: amortised O(1) extensions, and at most 1.5 times the file in memory
-    // (large blocks grow by mremap, without a copy).
-    const std::size_t capacity =
-        std::max({size, b.capacity + b.capacity / 2, std::size_t{4096}});
-    void* grown = std::realloc(b.data, capacity);
-    if (grown == nullptr) return nullptr;
-    b.data = grown;
-    b.capacity = capacity;
-  }
-  b.size = size;
-  return b.data;
-}
-
-void* image_memcpy(void* dest, const void* src, std::size_t size, H5FD_file_image_op_t /*op*/,
-                   void* /*udata*/) {
-  return std::memcpy(dest, src, size);
-}
-
-// The property lists copy the udata pointer only: the MemoryImage is owned by the caller.
-void* image_udata_copy(void* udata) { return udata; }
-herr_t image_udata_free(void* /*udata*/) { return 0; }
-
-herr_t image_free(void* ptr, H5FD_file_image_op_t op, void* udata) {
-  auto* image = static_cast<MemoryImage*>(udata);
-  MemoryImage::Buffer& b = image->buffer();
-  if (ptr != b.data) return -1;
-  if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && b.data != nullptr) {
-    image->finish();  // keeps the buffer
-    return 0;
-  }
-  std::free(b.data);
-  b = {};
-  return 0;
-}
-}  // namespace
-
-File File::create_in_memory(const std::string& name, MemoryImage& image) {
-  const ErrorGuard guard;
-  const Temp fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  // The 1.10 format: a chunked dataset of one chunk then needs no chunk index (single-chunk
-  // index); with the 1.8 format each checksummed dataset would carry a B-tree node of ~2 KiB.
-  H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST);
-  H5FD_file_image_callbacks_t callbacks = {image_malloc, image_memcpy,     image_realloc,
-                                           image_free,   image_udata_copy, image_udata_free,
-                                           &image};
-  if (H5Pset_fapl_core(fapl.get(), 1, 0) < 0 ||
-      H5Pset_file_image_callbacks(fapl.get(), &callbacks) < 0) {
-    fail_path("cannot set up an in-memory HDF5 file for", name);
-  }
-  const hid_t f = H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
-  if (f < 0) fail_path("cannot create in-memory HDF5 file", name);
   return File(f);
 }
 

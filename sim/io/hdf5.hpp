@@ -36,7 +36,13 @@ namespace granular::io::h5 {
 /// Failure of an HDF5 operation (I/O error, missing object, wrong type or shape).
 class Hdf5Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit Hdf5Error(const std::string& what, int os_error = 0)
+      : std::runtime_error(what), os_error_(os_error) {}
+  /// errno of the failed system call behind the error (a full disk: ENOSPC), or 0.
+  [[nodiscard]] int os_error() const { return os_error_; }
+
+ private:
+  int os_error_ = 0;
 };
 
 /// Stored data or metadata whose checksum does not match on read: the file is corrupted.
@@ -202,48 +208,18 @@ class Group : public Object {
 
 enum class FileMode { kReadOnly, kReadWrite };
 
-/// The bytes of a file built with File::create_in_memory, complete once the file has closed
-/// (the last identifier of the file released). Must outlive the file.
-class MemoryImage {
- public:
-  MemoryImage() = default;
-  MemoryImage(const MemoryImage&) = delete;
-  MemoryImage& operator=(const MemoryImage&) = delete;
-  ~MemoryImage();
-
-  /// True once the file has closed and bytes() holds all of it.
-  [[nodiscard]] bool complete() const { return complete_; }
-  [[nodiscard]] std::span<const std::byte> bytes() const {
-    return {static_cast<const std::byte*>(file_), file_size_};
-  }
-
-  /// The buffer of the open file (managed through HDF5's file image callbacks, hdf5.cpp).
-  struct Buffer {
-    void* data = nullptr;
-    std::size_t size = 0;
-    std::size_t capacity = 0;
-  };
-  Buffer& buffer() { return buffer_; }
-  /// Takes over the buffer of the closed file (no copy: the image holds its bytes once).
-  void finish();
-
- private:
-  Buffer buffer_;
-  void* file_ = nullptr;  ///< the closed file's buffer, owned
-  std::size_t file_size_ = 0;
-  bool complete_ = false;
-};
+/// Earliest HDF5 file-format version a new file may use. kV110: a chunked dataset of one chunk
+/// needs no chunk index (single-chunk index); with kV18 each chunked dataset carries a B-tree
+/// node of ~2 KiB. Both are read by HDF5 >= 1.10.
+enum class FormatVersion { kV18, kV110 };
 
 class File : public Group {
  public:
   File() = default;
   /// Creates (truncating) a file. Superblock version >= 2 (libver bounds v18..latest), as H5MD
   /// recommends.
-  [[nodiscard]] static File create(const std::string& path);
-  /// Creates a file that lives in memory only (HDF5 core driver, no backing store); `name`
-  /// appears in messages. When the file has closed, `image` holds its bytes, to be written by
-  /// the caller (e.g. with write_file_atomically): no HDF5 call on this file touches the disk.
-  [[nodiscard]] static File create_in_memory(const std::string& name, MemoryImage& image);
+  [[nodiscard]] static File create(const std::string& path,
+                                  FormatVersion earliest = FormatVersion::kV18);
   /// Opens an existing file; throws Hdf5Error naming the path when it is missing or not HDF5.
   [[nodiscard]] static File open(const std::string& path, FileMode mode = FileMode::kReadOnly);
   /// Flushes all buffers of the file to the operating system.

@@ -503,7 +503,10 @@ struct HookReset {
   HookReset() = default;
   HookReset(const HookReset&) = delete;
   HookReset& operator=(const HookReset&) = delete;
-  ~HookReset() { detail::fail_nth_write_for_testing(0, 0); }
+  ~HookReset() {
+    detail::fail_nth_write_for_testing(0, 0);
+    detail::fail_next_sync_for_testing(0);
+  }
 };
 
 void expect_write_failure(const std::string& path, const CheckpointData& d) {
@@ -517,18 +520,19 @@ void expect_write_failure(const std::string& path, const CheckpointData& d) {
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
 }
 
-TEST(Checkpoint, InjectedWriteFailureKeepsPreviousCheckpoint) {
+TEST(Checkpoint, InjectedSyncFailureKeepsPreviousCheckpoint) {
+  // The file is written in place by HDF5 (a failed write there: FullTmpfs below); a full disk
+  // that shows only when the data are synced must fail the same way.
   const HookReset reset;
   const ScratchDir dir;
   const std::string path = dir.file("checkpoint.h5");
   const CheckpointData a = make_data(20, true, false);
   write_checkpoint(path, a);
-  const CheckpointData big = make_data(100000, true, true);  // several low-level writes
-  for (int nth : {1, 2}) {
-    detail::fail_nth_write_for_testing(nth, ENOSPC);
-    expect_write_failure(path, big);
-    expect_equal(a, read_checkpoint(path));
-  }
+  detail::fail_next_sync_for_testing(ENOSPC);
+  expect_write_failure(path, make_data(100000, true, true));
+  expect_equal(a, read_checkpoint(path));
+  write_checkpoint(path, a);  // the hook fires once
+  expect_equal(a, read_checkpoint(path));
 }
 
 TEST(Checkpoint, FullTmpfsKeepsPreviousCheckpoint) {
