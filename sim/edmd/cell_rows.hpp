@@ -55,6 +55,14 @@ class CellRows {
   /// same layout, which is how an exact restart reproduces a running engine.
   void build(const core::Int3& nc, const std::vector<core::Int3>& cells, std::vector<HotSlot> data,
              const std::vector<std::int32_t>* sequence = nullptr, std::size_t min_capacity = 0) {
+    build_from(nc, cells, [&data](std::size_t id) { return data[id]; }, sequence, min_capacity);
+  }
+  /// The same with the hot data of particle id given by `hot_of(id)` (a HotSlot), so that the
+  /// caller needs no array of them beside the store.
+  template <class HotOf>
+  void build_from(const core::Int3& nc, const std::vector<core::Int3>& cells, HotOf&& hot_of,
+                  const std::vector<std::int32_t>* sequence = nullptr,
+                  std::size_t min_capacity = 0) {
     nc_ = nc;
     nchunk_ = (nc_[0] + kMaxRowCells - 1) / kMaxRowCells;
     if (nchunk_ < 1) nchunk_ = 1;
@@ -96,7 +104,7 @@ class CellRows {
       const std::size_t r = row(c);
       for (std::int32_t k = local(c[0]) + 1; k <= w_; ++k)
         ++start_[r * stride_ + static_cast<std::size_t>(k)];
-      HotSlot s = data[static_cast<std::size_t>(id)];
+      HotSlot s = hot_of(static_cast<std::size_t>(id));
       s.id = id;
       place(r * cap_ + static_cast<std::size_t>(fill[r]++), s);
     }

@@ -258,19 +258,24 @@ class EdmdEngine final : public core::Engine {
     time_ = s.time;
     t0_ = s.time;  // the falling frame (gravity) coincides with the lab frame at the start
     set_now(s.time);  // after setup_grid(): offset() needs 1 / Lx
+    // Temporaries are scoped so that they are gone before the cell store is built (the
+    // build is the engine's memory peak).
     std::vector<Int3> cell_of_id(n_);
-    std::vector<std::size_t> key(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
+    for (std::size_t i = 0; i < n_; ++i)
       for (int d = 0; d < 3; ++d) cell_of_id[i][d] = floor_cell(s.x[i][d], d);
-      const Int3& c = cell_of_id[i];
-      key[i] = (static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(nc_[1]) +
-                static_cast<std::size_t>(c[1])) * static_cast<std::size_t>(nc_[0]) +
-               static_cast<std::size_t>(c[0]);
+    {
+      std::vector<std::size_t> key(n_);
+      for (std::size_t i = 0; i < n_; ++i) {
+        const Int3& c = cell_of_id[i];
+        key[i] = (static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(nc_[1]) +
+                  static_cast<std::size_t>(c[1])) * static_cast<std::size_t>(nc_[0]) +
+                 static_cast<std::size_t>(c[0]);
+      }
+      id_.resize(n_);
+      std::iota(id_.begin(), id_.end(), 0);
+      std::stable_sort(id_.begin(), id_.end(),
+                       [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
     }
-    id_.resize(n_);
-    std::iota(id_.begin(), id_.end(), 0);
-    std::stable_sort(id_.begin(), id_.end(),
-                     [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
     const std::vector<double>* t_last = nullptr;
     if (auto it = extra.real.find("t_last_collision");
         it != extra.real.end() && it->second.size() == n_)
@@ -280,19 +285,23 @@ class EdmdEngine final : public core::Engine {
     le_shift_.resize(n_);
     if constexpr (kRough) spin_.resize(n_);
     t_last_coll_.assign(n_, -kNever);
-    std::vector<HotSlot> hot(n_);
     for (std::size_t k = 0; k < n_; ++k) {
       const auto i = static_cast<std::size_t>(id_[k]);
       cell_[k] = cell_of_id[i];
-      hot[k].x = s.x[i];
-      hot[k].v = s.v[i];
-      hot[k].t = s.time;
       image_[k] = sync_.image[i];
       le_shift_[k] = sync_.le_shift_x[i];
       if constexpr (kRough) spin_[k] = sync_.omega[i];
       if (t_last) t_last_coll_[k] = (*t_last)[i];
     }
-    rows_.build(nc_, cell_, std::move(hot));
+    std::vector<Int3>().swap(cell_of_id);
+    rows_.build_from(nc_, cell_, [&](std::size_t k) {
+      const auto i = static_cast<std::size_t>(id_[k]);
+      HotSlot h;
+      h.x = s.x[i];
+      h.v = s.v[i];
+      h.t = s.time;
+      return h;
+    });
     check_slot_range();
     ncoll_.assign(n_, 0);
     rapid_.assign(n_, 0);
@@ -1540,23 +1549,29 @@ core::ParticleState initial_state(const core::Scene& scene) {
     s.x = core::fcc_positions(n, core::fcc_layout(scene.particles.count, aspect), fill, rng);
     if (scene.initial.melt_collisions_per_particle > 0.0) {
       // Melt stage: elastic smooth spheres, no shear (walls at rest), Maxwellian at theta = 1.
-      core::ParticleState melt = s;
-      melt.box.shear_rate = 0.0;
-      maxwell_velocities(melt.v, 1.0, rng);
-      EdmdEngine<ConstantE, false> e(melt_physics, ConstantE{1.0}, melt);
-      const auto target = static_cast<std::int64_t>(scene.initial.melt_collisions_per_particle *
-                                                    static_cast<double>(n) / 2.0);
-      double t = 0.0;
-      while (e.counters().collisions < target) {
-        e.advance_to(t += 0.05);
-        core::throw_if_interrupted("the melt stage of the initial state");
+      // The melt engine starts from `s` itself (no second copy of the state: the stage is the
+      // run's memory peak at large N); only its positions are kept.
+      const double shear_rate = s.box.shear_rate;
+      s.box.shear_rate = 0.0;
+      maxwell_velocities(s.v, 1.0, rng);
+      {
+        EdmdEngine<ConstantE, false> e(melt_physics, ConstantE{1.0}, s);
+        const auto target = static_cast<std::int64_t>(scene.initial.melt_collisions_per_particle *
+                                                      static_cast<double>(n) / 2.0);
+        double t = 0.0;
+        while (e.counters().collisions < target) {
+          e.advance_to(t += 0.05);
+          core::throw_if_interrupted("the melt stage of the initial state");
+        }
+        const core::ParticleState& m = e.state();
+        for (std::size_t i = 0; i < n; ++i) {
+          s.x[i] = m.x[i];
+          for (int d = 0; d < (s.box.bounded ? 2 : 3); ++d)
+            s.x[i][d] -= L[d] * std::floor(s.x[i][d] / L[d] + 0.5);
+        }
       }
-      const core::ParticleState& m = e.state();
-      for (std::size_t i = 0; i < n; ++i) {
-        s.x[i] = m.x[i];
-        for (int d = 0; d < (s.box.bounded ? 2 : 3); ++d)
-          s.x[i][d] -= L[d] * std::floor(s.x[i][d] / L[d] + 0.5);
-      }
+      s.box.shear_rate = shear_rate;
+      std::fill(s.v.begin(), s.v.end(), Vec3::Zero());
     }
   } else if (scene.initial.placement == core::Placement::kRandomDense) {
     // Amorphous start: random points, overlaps with grains, wall particles and backstops
