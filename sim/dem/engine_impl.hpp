@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -418,10 +419,15 @@ class Engine final : public DemEngine {
 
   /// Largest non-affine displacement since the last build, squared (NaN-safe: +inf).
   [[nodiscard]] double max_displacement2(const double* y, double t) const {
+    return max_displacement2(y, t, 0, n_);
+  }
+  /// The same over particles [a, b).
+  [[nodiscard]] double max_displacement2(const double* y, double t, std::size_t a,
+                                         std::size_t b) const {
     const std::size_t n = n_;
     const double shear_t = box_.shear_rate * (t - t_ref_);
     double m = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = a; i < b; ++i) {
       const double dx = y[i] - x_ref_[i] - shear_t * x_ref_[2 * n + i];
       const double dy = y[n + i] - x_ref_[n + i], dz = y[2 * n + i] - x_ref_[2 * n + i];
       const double d2 = dx * dx + dy * dy + dz * dz;
@@ -439,137 +445,150 @@ class Engine final : public DemEngine {
   /// (history read only, d xi/dt into dxi). kVirial also sums r_ij (x) F_ij.
   template <contact::SpringMode M, bool kVirial>
   ForceStats compute(const double* y, double t, double* f, double* tq, double* dxi, double dt) {
-    const std::size_t n = n_;
-    const std::size_t np = list_.pairs();
+    std::vector<ForceStats> stats(static_cast<std::size_t>(set_.threads));
     const ImageShifts sh = ImageShifts::make(box_at(t));
-    const int nt = set_.threads;
-    std::vector<ForceStats> stats(static_cast<std::size_t>(nt));
-    double* xi_store = const_cast<double*>(y) + 9 * n;  // kStep writes springs in place
     auto job = [&](int tid) {
-      double* out_f = nt == 1 ? f : buffers_[static_cast<std::size_t>(tid)].data();
-      double* out_t = nt == 1 ? tq : buffers_[static_cast<std::size_t>(tid)].data() + 3 * n;
-      std::fill(out_f, out_f + 3 * n, 0.0);
-      if constexpr (kSpin) std::fill(out_t, out_t + 3 * n, 0.0);
-      ForceStats& st = stats[static_cast<std::size_t>(tid)];
-      const std::size_t r0 = bounds_[static_cast<std::size_t>(tid)];
-      const std::size_t r1 = bounds_[static_cast<std::size_t>(tid) + 1];
-      const double *px = y, *py = y + n, *pz = y + 2 * n;
-      const double *pvx = y + 3 * n, *pvy = y + 4 * n, *pvz = y + 5 * n;
-      const double *pwx = y + 6 * n, *pwy = y + 7 * n, *pwz = y + 8 * n;
-      double *fx = out_f, *fy = out_f + n, *fz = out_f + 2 * n;
-      double *tx = out_t, *ty = out_t + n, *tz = out_t + 2 * n;
-      const std::int32_t* partner = list_.partner.data();
-      const std::uint8_t* image = list_.image.data();
-      for (std::size_t i = r0; i < r1; ++i) {
-        const double xi_ = px[i], yi = py[i], zi = pz[i];
-        double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-        const auto pe = list_.offsets[i + 1];
-        for (auto p = list_.offsets[i]; p < pe; ++p) {
-          const auto j = static_cast<std::size_t>(partner[p]);
-          const int c = image[p];
-          const double dx = px[j] + sh.x[c] - xi_;
-          const double dy = py[j] + sh.y[c] - yi;
-          const double dz = pz[j] + sh.z[c] - zi;
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 >= 1.0) {
-            if constexpr (M == contact::SpringMode::kStep) {
-              if (active_[p]) {
-                active_[p] = 0;
-                if constexpr (kSpring)
-                  for (int d = 0; d < 3; ++d) xi_store[d * np + p] = 0.0;
-              }
-            } else if constexpr (kSpring) {
-              for (int d = 0; d < 3; ++d) dxi[d * np + p] = 0.0;
-            }
-            continue;
-          }
-          const double r = std::sqrt(r2);
-          const double inv = 1.0 / r;
-          const core::Vec3 k(dx * inv, dy * inv, dz * inv);
-          const double delta = 1.0 - r;
-          core::Vec3 v(pvx[i] - pvx[j] - sh.vx[c], pvy[i] - pvy[j], pvz[i] - pvz[j]);
-          if constexpr (kSpin) {
-            const core::Vec3 ws(pwx[i] + pwx[j], pwy[i] + pwy[j], pwz[i] + pwz[j]);
-            v -= 0.5 * k.cross(ws);
-          }
-          double g;
-          if (active_[p]) {
-            g = damping_[p];
-          } else {
-            g = model_.normal.impact_damping(k.dot(v));
-            if constexpr (M == contact::SpringMode::kStep) {
-              active_[p] = 1;
-              damping_[p] = g;
-              ++st.new_contacts;
-            }
-          }
-          core::Vec3 xi0 = core::Vec3::Zero();
-          if constexpr (kSpring)
-            xi0 = core::Vec3(xi_store[p], xi_store[np + p], xi_store[2 * np + p]);
-          const contact::PairForce pf = model_.template evaluate<M>(k, delta, v, g, xi0, dt);
-          if constexpr (kSpring) {
-            if constexpr (M == contact::SpringMode::kStep) {
-              for (int d = 0; d < 3; ++d) xi_store[d * np + p] = pf.xi[d];
-            } else {
-              for (int d = 0; d < 3; ++d) dxi[d * np + p] = pf.xi[d];
-            }
-          }
-          // Force on j: F_n k - F_t; on i: the opposite.
-          const double fjx = pf.fn * k[0] - pf.ft[0];
-          const double fjy = pf.fn * k[1] - pf.ft[1];
-          const double fjz = pf.fn * k[2] - pf.ft[2];
-          fxi -= fjx;
-          fyi -= fjy;
-          fzi -= fjz;
-          fx[j] += fjx;
-          fy[j] += fjy;
-          fz[j] += fjz;
-          if constexpr (kSpin) {
-            const core::Vec3 tau = 0.5 * k.cross(pf.ft);
-            txi += tau[0];
-            tyi += tau[1];
-            tzi += tau[2];
-            tx[j] += tau[0];
-            ty[j] += tau[1];
-            tz[j] += tau[2];
-          }
-          if constexpr (kVirial) {
-            const core::Vec3 d(dx, dy, dz), fj(fjx, fjy, fjz);
-            st.virial += d * fj.transpose();
-          }
-          if (delta > st.max_overlap) {
-            st.max_overlap = delta;
-            st.worst_pair = p;
-          }
-        }
-        fx[i] += fxi;
-        fy[i] += fyi;
-        fz[i] += fzi;
-        if constexpr (kSpin) {
-          tx[i] += txi;
-          ty[i] += tyi;
-          tz[i] += tzi;
-        }
-      }
-      if (nt > 1) {
-        team_->sync();
-        // Sum the thread buffers in thread order (fixed): reproducible for a fixed count.
-        const std::size_t len = kSpin ? 6 * n : 3 * n;
-        const std::size_t chunk = (len + static_cast<std::size_t>(nt) - 1) / static_cast<std::size_t>(nt);
-        const std::size_t a = std::min(len, chunk * static_cast<std::size_t>(tid));
-        const std::size_t b = std::min(len, a + chunk);
-        for (std::size_t q = a; q < b; ++q) {
-          double s = 0.0;
-          for (int u = 0; u < nt; ++u) s += buffers_[static_cast<std::size_t>(u)][q];
-          if (q < 3 * n)
-            f[q] = s;
-          else
-            tq[q - 3 * n] = s;
-        }
-      }
+      force_job<M, kVirial>(tid, sh, y, f, tq, dxi, dt, stats[static_cast<std::size_t>(tid)]);
     };
     team_->run(job);
-    if constexpr (!kSpin) std::fill(tq, tq + 3 * n, 0.0);
+    return reduce_stats<kVirial>(stats, tq);
+  }
+
+  /// Member `tid`'s part of one force evaluation (see compute()), inside a team job: its rows of
+  /// the list into its buffer, a barrier, then the sum of all buffers for its own particles.
+  template <contact::SpringMode M, bool kVirial>
+  void force_job(int tid, const ImageShifts& sh, const double* y, double* f, double* tq,
+                 double* dxi, double dt, ForceStats& st) {
+    const std::size_t n = n_;
+    const std::size_t np = list_.pairs();
+    const int nt = set_.threads;
+    double* xi_store = const_cast<double*>(y) + 9 * n;  // kStep writes springs in place
+    double* out_f = nt == 1 ? f : buffers_[static_cast<std::size_t>(tid)].data();
+    double* out_t = nt == 1 ? tq : buffers_[static_cast<std::size_t>(tid)].data() + 3 * n;
+    std::fill(out_f, out_f + 3 * n, 0.0);
+    if constexpr (kSpin) std::fill(out_t, out_t + 3 * n, 0.0);
+    const std::size_t r0 = bounds_[static_cast<std::size_t>(tid)];
+    const std::size_t r1 = bounds_[static_cast<std::size_t>(tid) + 1];
+    const double *px = y, *py = y + n, *pz = y + 2 * n;
+    const double *pvx = y + 3 * n, *pvy = y + 4 * n, *pvz = y + 5 * n;
+    const double *pwx = y + 6 * n, *pwy = y + 7 * n, *pwz = y + 8 * n;
+    double *fx = out_f, *fy = out_f + n, *fz = out_f + 2 * n;
+    double *tx = out_t, *ty = out_t + n, *tz = out_t + 2 * n;
+    const std::int32_t* partner = list_.partner.data();
+    const std::uint8_t* image = list_.image.data();
+    for (std::size_t i = r0; i < r1; ++i) {
+      const double xi_ = px[i], yi = py[i], zi = pz[i];
+      double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+      const auto pe = list_.offsets[i + 1];
+      for (auto p = list_.offsets[i]; p < pe; ++p) {
+        const auto j = static_cast<std::size_t>(partner[p]);
+        const int c = image[p];
+        const double dx = px[j] + sh.x[c] - xi_;
+        const double dy = py[j] + sh.y[c] - yi;
+        const double dz = pz[j] + sh.z[c] - zi;
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= 1.0) {
+          if constexpr (M == contact::SpringMode::kStep) {
+            if (active_[p]) {
+              active_[p] = 0;
+              if constexpr (kSpring)
+                for (int d = 0; d < 3; ++d) xi_store[d * np + p] = 0.0;
+            }
+          } else if constexpr (kSpring) {
+            for (int d = 0; d < 3; ++d) dxi[d * np + p] = 0.0;
+          }
+          continue;
+        }
+        const double r = std::sqrt(r2);
+        const double inv = 1.0 / r;
+        const core::Vec3 k(dx * inv, dy * inv, dz * inv);
+        const double delta = 1.0 - r;
+        core::Vec3 v(pvx[i] - pvx[j] - sh.vx[c], pvy[i] - pvy[j], pvz[i] - pvz[j]);
+        if constexpr (kSpin) {
+          const core::Vec3 ws(pwx[i] + pwx[j], pwy[i] + pwy[j], pwz[i] + pwz[j]);
+          v -= 0.5 * k.cross(ws);
+        }
+        double g;
+        if (active_[p]) {
+          g = damping_[p];
+        } else {
+          g = model_.normal.impact_damping(k.dot(v));
+          if constexpr (M == contact::SpringMode::kStep) {
+            active_[p] = 1;
+            damping_[p] = g;
+            ++st.new_contacts;
+          }
+        }
+        core::Vec3 xi0 = core::Vec3::Zero();
+        if constexpr (kSpring)
+          xi0 = core::Vec3(xi_store[p], xi_store[np + p], xi_store[2 * np + p]);
+        const contact::PairForce pf = model_.template evaluate<M>(k, delta, v, g, xi0, dt);
+        if constexpr (kSpring) {
+          if constexpr (M == contact::SpringMode::kStep) {
+            for (int d = 0; d < 3; ++d) xi_store[d * np + p] = pf.xi[d];
+          } else {
+            for (int d = 0; d < 3; ++d) dxi[d * np + p] = pf.xi[d];
+          }
+        }
+        // Force on j: F_n k - F_t; on i: the opposite.
+        const double fjx = pf.fn * k[0] - pf.ft[0];
+        const double fjy = pf.fn * k[1] - pf.ft[1];
+        const double fjz = pf.fn * k[2] - pf.ft[2];
+        fxi -= fjx;
+        fyi -= fjy;
+        fzi -= fjz;
+        fx[j] += fjx;
+        fy[j] += fjy;
+        fz[j] += fjz;
+        if constexpr (kSpin) {
+          const core::Vec3 tau = 0.5 * k.cross(pf.ft);
+          txi += tau[0];
+          tyi += tau[1];
+          tzi += tau[2];
+          tx[j] += tau[0];
+          ty[j] += tau[1];
+          tz[j] += tau[2];
+        }
+        if constexpr (kVirial) {
+          const core::Vec3 d(dx, dy, dz), fj(fjx, fjy, fjz);
+          st.virial += d * fj.transpose();
+        }
+        if (delta > st.max_overlap) {
+          st.max_overlap = delta;
+          st.worst_pair = p;
+        }
+      }
+      fx[i] += fxi;
+      fy[i] += fyi;
+      fz[i] += fzi;
+      if constexpr (kSpin) {
+        tx[i] += txi;
+        ty[i] += tyi;
+        tz[i] += tzi;
+      }
+    }
+    if (nt > 1) {
+      team_->sync();
+      // Each member sums the thread buffers for its own particles (particle_range), in
+      // thread order (fixed): reproducible for a fixed count, and the member's Verlet kick
+      // that follows needs no barrier.
+      const auto [a, b] = particle_range(tid);
+      for (std::size_t comp = 0; comp < (kSpin ? 6u : 3u); ++comp) {
+        double* out = comp < 3 ? f + comp * n : tq + (comp - 3) * n;
+        for (std::size_t i = a; i < b; ++i) {
+          double sum = 0.0;
+          for (int u = 0; u < nt; ++u) sum += buffers_[static_cast<std::size_t>(u)][comp * n + i];
+          out[i] = sum;
+        }
+      }
+    }
+  }
+
+  /// Totals of the members' statistics (max overlap, new contacts, virial); clears the torques
+  /// of models without spin.
+  template <bool kVirial>
+  ForceStats reduce_stats(const std::vector<ForceStats>& stats, double* tq) {
+    if constexpr (!kSpin) std::fill(tq, tq + 3 * n_, 0.0);
     ForceStats total;
     for (const auto& s : stats) {
       if (s.max_overlap > total.max_overlap) {
@@ -581,6 +600,13 @@ class Engine final : public DemEngine {
     }
     last_max_overlap_ = total.max_overlap;
     return total;
+  }
+
+  /// The particles member `tid` integrates and whose force sums it forms: [a, b).
+  [[nodiscard]] std::pair<std::size_t, std::size_t> particle_range(int tid) const {
+    const auto nt = static_cast<std::size_t>(set_.threads);
+    const auto t = static_cast<std::size_t>(tid);
+    return {n_ * t / nt, n_ * (t + 1) / nt};
   }
 
   /// After an accepted Dormand-Prince step: start new contacts (G_n from the current normal
@@ -645,27 +671,65 @@ class Engine final : public DemEngine {
   }
 
   // ---- integrators ------------------------------------------------------------------------
+  /// One velocity-Verlet step, as one job of the thread team: each member kicks and drifts its
+  /// own particles, member 0 rebuilds the list when it has become invalid, the members compute
+  /// the forces (force_job), and each sums the forces of its own particles and kicks them. Two
+  /// barriers per step and no serial part (one member: the same operations in one pass).
   void verlet_step(double h) {
     const std::size_t n = n_;
-    double* y = y_.data();
     const double hh = 0.5 * h, inv_i = 1.0 / set_.inertia;
-    for (std::size_t q = 0; q < 3 * n; ++q) {
-      y[3 * n + q] += hh * f_[q];
-      y[q] += h * y[3 * n + q];
-    }
-    if constexpr (kSpin)
-      for (std::size_t q = 0; q < 3 * n; ++q) y[6 * n + q] += hh * inv_i * tq_[q];
     const double t_new = time_ + h;
-    const double d2 = max_displacement2(y, t_new);
-    if (!std::isfinite(d2)) fail_non_finite(t_new);
-    time_ = t_new;
-    if (list_invalid(std::sqrt(d2), t_new)) rebuild();
-    y = y_.data();
-    const ForceStats st = compute<contact::SpringMode::kStep, false>(y, t_new, f_.data(),
-                                                                      tq_.data(), nullptr, h);
-    for (std::size_t q = 0; q < 3 * n; ++q) y[3 * n + q] += hh * f_[q];
-    if constexpr (kSpin)
-      for (std::size_t q = 0; q < 3 * n; ++q) y[6 * n + q] += hh * inv_i * tq_[q];
+    const int nt = set_.threads;
+    std::vector<ForceStats> stats(static_cast<std::size_t>(nt));
+    std::vector<double> d2(static_cast<std::size_t>(nt), 0.0);
+    bool non_finite = false;
+    std::exception_ptr error;
+    auto job = [&](int tid) {
+      const auto [a, b] = particle_range(tid);
+      {
+        double* y = y_.data();
+        for (std::size_t d = 0; d < 3; ++d)
+          for (std::size_t i = a; i < b; ++i) {
+            const std::size_t q = d * n + i;
+            y[3 * n + q] += hh * f_[q];
+            y[q] += h * y[3 * n + q];
+          }
+        if constexpr (kSpin)
+          for (std::size_t d = 0; d < 3; ++d)
+            for (std::size_t i = a; i < b; ++i) y[6 * n + d * n + i] += hh * inv_i * tq_[d * n + i];
+        d2[static_cast<std::size_t>(tid)] = max_displacement2(y, t_new, a, b);
+      }
+      team_->sync();
+      if (tid == 0) {
+        double m = 0.0;
+        for (const double v : d2) m = std::max(m, v);  // +inf stays: NaN-safe per member
+        if (!std::isfinite(m)) {
+          non_finite = true;
+        } else {
+          time_ = t_new;
+          try {  // a job must not throw: the error is rethrown after the team's run
+            if (list_invalid(std::sqrt(m), t_new)) rebuild();  // may move y_, resize buffers
+          } catch (...) {
+            error = std::current_exception();
+          }
+        }
+      }
+      team_->sync();
+      if (non_finite || error) return;
+      double* y = y_.data();
+      const ImageShifts sh = ImageShifts::make(box_at(t_new));
+      force_job<contact::SpringMode::kStep, false>(tid, sh, y, f_.data(), tq_.data(), nullptr, h,
+                                                   stats[static_cast<std::size_t>(tid)]);
+      for (std::size_t d = 0; d < 3; ++d)
+        for (std::size_t i = a; i < b; ++i) y[3 * n + d * n + i] += hh * f_[d * n + i];
+      if constexpr (kSpin)
+        for (std::size_t d = 0; d < 3; ++d)
+          for (std::size_t i = a; i < b; ++i) y[6 * n + d * n + i] += hh * inv_i * tq_[d * n + i];
+    };
+    team_->run(job);
+    if (error) std::rethrow_exception(error);
+    if (non_finite) fail_non_finite(t_new);
+    const ForceStats st = reduce_stats<false>(stats, tq_.data());
     ++counters_.steps;
     ++counters_.events;
     ++counters_.force_evaluations;
