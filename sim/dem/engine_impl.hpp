@@ -86,14 +86,15 @@ class Engine final : public DemEngine {
       const double span = t - time_;
       const double steps = std::floor(span / set_.dt + 1e-6);
       const auto n = static_cast<std::int64_t>(steps);
-      for (std::int64_t k = 0; k < n; ++k) {
-        // A stop request ends the call between two full steps; a later advance_to(t) then
-        // takes the remaining steps of the same schedule (time() accumulates the same sums).
-        if ((k & 63) == 63 && core::interrupt_requested()) return;
-        verlet_step(set_.dt);
+      // Blocks of kVerletBlock steps, one team job each; a stop request ends the call between
+      // two blocks (full steps); a later advance_to(t) then takes the remaining steps of the
+      // same schedule (time() accumulates the same sums).
+      for (std::int64_t k = 0; k < n; k += kVerletBlock) {
+        if (k > 0 && core::interrupt_requested()) return;
+        verlet_steps(std::min(kVerletBlock, n - k), set_.dt);
       }
       const double rest = t - time_;
-      if (rest > 1e-6 * set_.dt) verlet_step(rest);
+      if (rest > 1e-6 * set_.dt) verlet_steps(1, rest);
       time_ = t;  // snap (removes the rounding of the accumulated steps)
     } else {
       std::int64_t k = 0;
@@ -436,7 +437,11 @@ class Engine final : public DemEngine {
     return m;
   }
   [[nodiscard]] bool list_invalid(double dmax, double t) const {
-    return 2.0 * dmax + box_.shear_rate * (1.0 + set_.skin) * (t - t_ref_) >= set_.skin;
+    return list_invalid(dmax, t, t_ref_);
+  }
+  /// The same for a list built at t_ref.
+  [[nodiscard]] bool list_invalid(double dmax, double t, double t_ref) const {
+    return 2.0 * dmax + box_.shear_rate * (1.0 + set_.skin) * (t - t_ref) >= set_.skin;
   }
 
   // ---- forces -----------------------------------------------------------------------------
@@ -671,22 +676,36 @@ class Engine final : public DemEngine {
   }
 
   // ---- integrators ------------------------------------------------------------------------
-  /// One velocity-Verlet step, as one job of the thread team: each member kicks and drifts its
-  /// own particles, member 0 rebuilds the list when it has become invalid, the members compute
-  /// the forces (force_job), and each sums the forces of its own particles and kicks them. Two
-  /// barriers per step and no serial part (one member: the same operations in one pass).
-  void verlet_step(double h) {
+  /// Steps per team job of velocity Verlet (and between two polls for a stop request).
+  static constexpr std::int64_t kVerletBlock = 64;
+
+  /// `count` velocity-Verlet steps of size h, as one job of the thread team. In each step each
+  /// member kicks and drifts its own particles; after a barrier every member takes the same
+  /// decision on the list from all members' displacements, and when it must be rebuilt member 0
+  /// does so between two barriers; the members compute the forces (force_job, one barrier), and
+  /// each sums the forces of its own particles and kicks them. Two barriers per step (three on
+  /// a rebuild), no serial part; one member runs the same operations without barriers.
+  void verlet_steps(std::int64_t count, double h) {
     const std::size_t n = n_;
     const double hh = 0.5 * h, inv_i = 1.0 / set_.inertia;
-    const double t_new = time_ + h;
     const int nt = set_.threads;
     std::vector<ForceStats> stats(static_cast<std::size_t>(nt));
     std::vector<double> d2(static_cast<std::size_t>(nt), 0.0);
-    bool non_finite = false;
+    // Outcome, written by member 0 only: the steps done, new contacts, a failure.
+    std::int64_t done = 0, new_contacts = 0;
+    bool non_finite = false, too_deep = false;
+    ForceStats failed;
+    double t_fail = 0.0;
     std::exception_ptr error;
+    const double t0 = time_;
     auto job = [&](int tid) {
       const auto [a, b] = particle_range(tid);
-      {
+      double t_new = t0;
+      // The list's build time, read only where no member can be rebuilding (at the start and
+      // after a rebuild's barrier), so that every member takes the same decision.
+      double t_ref = t_ref_;
+      for (std::int64_t step = 0; step < count; ++step) {
+        t_new += h;  // every member accumulates the same sums as time_
         double* y = y_.data();
         for (std::size_t d = 0; d < 3; ++d)
           for (std::size_t i = a; i < b; ++i) {
@@ -698,43 +717,67 @@ class Engine final : public DemEngine {
           for (std::size_t d = 0; d < 3; ++d)
             for (std::size_t i = a; i < b; ++i) y[6 * n + d * n + i] += hh * inv_i * tq_[d * n + i];
         d2[static_cast<std::size_t>(tid)] = max_displacement2(y, t_new, a, b);
-      }
-      team_->sync();
-      if (tid == 0) {
+        team_->sync();
         double m = 0.0;
         for (const double v : d2) m = std::max(m, v);  // +inf stays: NaN-safe per member
         if (!std::isfinite(m)) {
-          non_finite = true;
-        } else {
-          time_ = t_new;
-          try {  // a job must not throw: the error is rethrown after the team's run
-            if (list_invalid(std::sqrt(m), t_new)) rebuild();  // may move y_, resize buffers
-          } catch (...) {
-            error = std::current_exception();
+          if (tid == 0) {
+            non_finite = true;
+            t_fail = t_new;
           }
+          return;  // every member sees the same m
+        }
+        if (list_invalid(std::sqrt(m), t_new, t_ref)) {
+          if (tid == 0) {
+            time_ = t_new;
+            try {  // a job must not throw: the error is rethrown after the team's run
+              rebuild();  // moves y_, changes the rows and buffers
+            } catch (...) {
+              error = std::current_exception();
+            }
+          }
+          team_->sync();
+          if (error) return;
+          y = y_.data();
+          t_ref = t_ref_;
+        }
+        ForceStats& st = stats[static_cast<std::size_t>(tid)];
+        st = ForceStats{};
+        const ImageShifts sh = ImageShifts::make(box_at(t_new));
+        force_job<contact::SpringMode::kStep, false>(tid, sh, y, f_.data(), tq_.data(), nullptr,
+                                                     h, st);
+        for (std::size_t d = 0; d < 3; ++d)
+          for (std::size_t i = a; i < b; ++i) y[3 * n + d * n + i] += hh * f_[d * n + i];
+        if constexpr (kSpin)
+          for (std::size_t d = 0; d < 3; ++d)
+            for (std::size_t i = a; i < b; ++i) y[6 * n + d * n + i] += hh * inv_i * tq_[d * n + i];
+        // All members' statistics are complete after force_job's barrier: every member finds
+        // the same deepest overlap and stops after the same step.
+        double deepest = 0.0;
+        for (const auto& s : stats) deepest = std::max(deepest, s.max_overlap);
+        if (tid == 0) {
+          time_ = t_new;
+          ++done;
+          for (const auto& s : stats) new_contacts += s.new_contacts;
+        }
+        if (deepest > set_.max_overlap) {
+          if (tid == 0) {
+            too_deep = true;
+            failed = reduce_stats<false>(stats, tq_.data());
+          }
+          return;
         }
       }
-      team_->sync();
-      if (non_finite || error) return;
-      double* y = y_.data();
-      const ImageShifts sh = ImageShifts::make(box_at(t_new));
-      force_job<contact::SpringMode::kStep, false>(tid, sh, y, f_.data(), tq_.data(), nullptr, h,
-                                                   stats[static_cast<std::size_t>(tid)]);
-      for (std::size_t d = 0; d < 3; ++d)
-        for (std::size_t i = a; i < b; ++i) y[3 * n + d * n + i] += hh * f_[d * n + i];
-      if constexpr (kSpin)
-        for (std::size_t d = 0; d < 3; ++d)
-          for (std::size_t i = a; i < b; ++i) y[6 * n + d * n + i] += hh * inv_i * tq_[d * n + i];
+      if (tid == 0) (void)reduce_stats<false>(stats, tq_.data());
     };
     team_->run(job);
+    counters_.steps += done;
+    counters_.events += done;
+    counters_.force_evaluations += done;
+    counters_.collisions += new_contacts;
     if (error) std::rethrow_exception(error);
-    if (non_finite) fail_non_finite(t_new);
-    const ForceStats st = reduce_stats<false>(stats, tq_.data());
-    ++counters_.steps;
-    ++counters_.events;
-    ++counters_.force_evaluations;
-    counters_.collisions += st.new_contacts;
-    check_overlap(st);
+    if (non_finite) fail_non_finite(t_fail);
+    if (too_deep) check_overlap(failed);
   }
 
   void make_dopri(double h_restart) {
