@@ -255,17 +255,26 @@ TEST(DemEngine, FixedThreadCountIsReproducible) {
 }
 
 TEST(DemEngine, TooLargeTimeStepStopsWithAdvice) {
-  core::Scene sc = sheared_packing(400, "linear", "none", "verlet");
-  const double tc = 1.09e-4;
-  sc.dem.dt = tc;  // omega dt ~ pi: Verlet unstable, overlaps explode
-  sc.dem.max_overlap = 0.05;
-  auto e = make_engine(sc, 2);
-  try {
-    e->advance_to(2000 * tc * 20.0);
-    FAIL() << "no error";
-  } catch (const core::SimulationError& err) {
-    const std::string m = err.what();
-    EXPECT_NE(m.find("dem.dt <="), std::string::npos) << m;
+  // On 2 threads too: every member of the team stops after the same step (a member that went
+  // on alone would wait at the next barrier for ever).
+  for (const int threads : {1, 2}) {
+    core::Scene sc = sheared_packing(400, "linear", "none", "verlet");
+    const double tc = 1.09e-4;
+    sc.dem.dt = tc;  // omega dt ~ pi: Verlet unstable, overlaps explode
+    sc.dem.max_overlap = 0.05;
+    sc.dem.threads = threads;
+    auto e = make_engine(sc, 2);
+    try {
+      e->advance_to(2000 * tc * 20.0);
+      FAIL() << "no error, threads " << threads;
+    } catch (const core::SimulationError& err) {
+      const std::string m = err.what();
+      EXPECT_NE(m.find("dem.dt <="), std::string::npos) << m;
+    }
+    // The engine stopped at the failing step: its clock is a whole number of steps.
+    const double steps = e->time() / dynamic_cast<DemEngine&>(*e).time_step();
+    EXPECT_NEAR(steps, std::round(steps), 1e-6) << threads;
+    EXPECT_LT(e->time(), 2000 * tc * 20.0) << threads;
   }
 }
 
