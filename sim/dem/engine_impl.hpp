@@ -36,6 +36,18 @@ struct EngineSettings {
   double time_unit = 1.0;      ///< seconds per reduced time unit (messages)
 };
 
+/// The listed pairs of one thread's rows that were closer than 1 + margin when it was built
+/// (touching, or nearly), in list order, as offsets per row and indices into the list. While the
+/// particles have moved less than the margin allows (the neighbour list's own criterion with
+/// the margin as skin), no other listed pair can touch, so velocity Verlet visits only these:
+/// in a sheared packing about a third of the listed pairs (with friction) or a few percent
+/// (frictionless). The forces, the contact history and the trajectory are the same as with the
+/// whole list, bit for bit.
+struct Shortlist {
+  std::vector<std::int64_t> offsets;  ///< per row of the thread, relative to its first row
+  std::vector<std::int64_t> pairs;    ///< list indices p
+};
+
 /// Statistics of one force evaluation.
 struct ForceStats {
   double max_overlap = 0.0;
@@ -75,6 +87,9 @@ class Engine final : public DemEngine {
          sizeof(std::int32_t) * list_.partner.capacity() + list_.image.capacity() +
          active_.capacity() + sizeof(core::Int3) * image_.capacity();
     for (const auto& v : buffers_) b += sizeof(double) * v.capacity();
+    for (const auto& l : shortlists_)
+      b += sizeof(std::int64_t) * (l.offsets.capacity() + l.pairs.capacity());
+    b += sizeof(double) * x_short_ref_.capacity();
     return b;
   }
 
@@ -415,6 +430,9 @@ class Engine final : public DemEngine {
     }
     bounds_[static_cast<std::size_t>(t)] = n_;
     buffers_.resize(static_cast<std::size_t>(t > 1 ? t : 0));
+    shortlists_.resize(static_cast<std::size_t>(t));
+    x_short_ref_.resize(3 * n_);
+    short_valid_ = false;  // the shortlists index the list
     for (auto& b : buffers_) b.assign(6 * n_, 0.0);
   }
 
@@ -425,12 +443,17 @@ class Engine final : public DemEngine {
   /// The same over particles [a, b).
   [[nodiscard]] double max_displacement2(const double* y, double t, std::size_t a,
                                          std::size_t b) const {
+    return max_displacement2(y, t, a, b, x_ref_.data(), t_ref_);
+  }
+  /// The same against positions `ref` taken at t_ref.
+  [[nodiscard]] double max_displacement2(const double* y, double t, std::size_t a, std::size_t b,
+                                         const double* ref, double t_ref) const {
     const std::size_t n = n_;
-    const double shear_t = box_.shear_rate * (t - t_ref_);
+    const double shear_t = box_.shear_rate * (t - t_ref);
     double m = 0.0;
     for (std::size_t i = a; i < b; ++i) {
-      const double dx = y[i] - x_ref_[i] - shear_t * x_ref_[2 * n + i];
-      const double dy = y[n + i] - x_ref_[n + i], dz = y[2 * n + i] - x_ref_[2 * n + i];
+      const double dx = y[i] - ref[i] - shear_t * ref[2 * n + i];
+      const double dy = y[n + i] - ref[n + i], dz = y[2 * n + i] - ref[2 * n + i];
       const double d2 = dx * dx + dy * dy + dz * dz;
       if (!(d2 <= m)) m = std::isfinite(d2) ? d2 : std::numeric_limits<double>::infinity();
     }
@@ -461,7 +484,8 @@ class Engine final : public DemEngine {
 
   /// Member `tid`'s part of one force evaluation (see compute()), inside a team job: its rows of
   /// the list into its buffer, a barrier, then the sum of all buffers for its own particles.
-  template <contact::SpringMode M, bool kVirial>
+  /// kShort: only the pairs of the member's shortlist (valid; see Shortlist), in list order.
+  template <contact::SpringMode M, bool kVirial, bool kShort = false>
   void force_job(int tid, const ImageShifts& sh, const double* y, double* f, double* tq,
                  double* dxi, double dt, ForceStats& st) {
     const std::size_t n = n_;
@@ -481,11 +505,14 @@ class Engine final : public DemEngine {
     double *tx = out_t, *ty = out_t + n, *tz = out_t + 2 * n;
     const std::int32_t* partner = list_.partner.data();
     const std::uint8_t* image = list_.image.data();
+    const Shortlist& sl = shortlists_[static_cast<std::size_t>(tid)];
     for (std::size_t i = r0; i < r1; ++i) {
       const double xi_ = px[i], yi = py[i], zi = pz[i];
       double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-      const auto pe = list_.offsets[i + 1];
-      for (auto p = list_.offsets[i]; p < pe; ++p) {
+      const auto qb = kShort ? sl.offsets[i - r0] : list_.offsets[i];
+      const auto qe = kShort ? sl.offsets[i - r0 + 1] : list_.offsets[i + 1];
+      for (auto q = qb; q < qe; ++q) {
+        const auto p = kShort ? sl.pairs[static_cast<std::size_t>(q)] : q;
         const auto j = static_cast<std::size_t>(partner[p]);
         const int c = image[p];
         const double dx = px[j] + sh.x[c] - xi_;
@@ -607,6 +634,50 @@ class Engine final : public DemEngine {
     return total;
   }
 
+  /// Margin of the shortlists (see Shortlist), a tenth of the list's skin.
+  [[nodiscard]] double short_margin() const { return 0.1 * set_.skin; }
+  [[nodiscard]] bool short_invalid(double dmax, double t, double t_short) const {
+    const double m = short_margin();
+    return 2.0 * dmax + box_.shear_rate * (1.0 + m) * (t - t_short) >= m;
+  }
+
+  /// Builds member tid's shortlist from positions y at time t, and records its own particles'
+  /// positions for the validity test. A listed pair left out is apart by more than the margin:
+  /// its contact history is cleared here, as the whole-list loop would do in this step.
+  void build_shortlist(int tid, const double* y, double t) {
+    const std::size_t n = n_;
+    const std::size_t np = list_.pairs();
+    const std::size_t r0 = bounds_[static_cast<std::size_t>(tid)];
+    const std::size_t r1 = bounds_[static_cast<std::size_t>(tid) + 1];
+    const ImageShifts sh = ImageShifts::make(box_at(t));
+    const double cut = 1.0 + short_margin();
+    const double cut2 = cut * cut;
+    double* xi_store = y_.data() + 9 * n;
+    Shortlist& sl = shortlists_[static_cast<std::size_t>(tid)];
+    sl.offsets.assign(r1 - r0 + 1, 0);
+    sl.pairs.clear();
+    for (std::size_t i = r0; i < r1; ++i) {
+      for (auto p = list_.offsets[i]; p < list_.offsets[i + 1]; ++p) {
+        const auto j = static_cast<std::size_t>(list_.partner[p]);
+        const int c = list_.image[p];
+        const double dx = y[j] + sh.x[c] - y[i];
+        const double dy = y[n + j] + sh.y[c] - y[n + i];
+        const double dz = y[2 * n + j] + sh.z[c] - y[2 * n + i];
+        if (dx * dx + dy * dy + dz * dz < cut2) {
+          sl.pairs.push_back(p);
+        } else if (active_[static_cast<std::size_t>(p)]) {
+          active_[static_cast<std::size_t>(p)] = 0;
+          if constexpr (kSpring)
+            for (std::size_t d = 0; d < 3; ++d) xi_store[d * np + static_cast<std::size_t>(p)] = 0.0;
+        }
+      }
+      sl.offsets[i - r0 + 1] = static_cast<std::int64_t>(sl.pairs.size());
+    }
+    const auto [a, b] = particle_range(tid);
+    for (std::size_t d = 0; d < 3; ++d)
+      for (std::size_t i = a; i < b; ++i) x_short_ref_[d * n + i] = y[d * n + i];
+  }
+
   /// The particles member `tid` integrates and whose force sums it forms: [a, b).
   [[nodiscard]] std::pair<std::size_t, std::size_t> particle_range(int tid) const {
     const auto nt = static_cast<std::size_t>(set_.threads);
@@ -690,7 +761,7 @@ class Engine final : public DemEngine {
     const double hh = 0.5 * h, inv_i = 1.0 / set_.inertia;
     const int nt = set_.threads;
     std::vector<ForceStats> stats(static_cast<std::size_t>(nt));
-    std::vector<double> d2(static_cast<std::size_t>(nt), 0.0);
+    std::vector<double> d2(static_cast<std::size_t>(nt), 0.0), ds2(d2);
     // Outcome, written by member 0 only: the steps done, new contacts, a failure.
     std::int64_t done = 0, new_contacts = 0;
     bool non_finite = false, too_deep = false;
@@ -702,8 +773,11 @@ class Engine final : public DemEngine {
       const auto [a, b] = particle_range(tid);
       double t_new = t0;
       // The list's build time, read only where no member can be rebuilding (at the start and
-      // after a rebuild's barrier), so that every member takes the same decision.
+      // after a rebuild's barrier), so that every member takes the same decision; the same
+      // for the shortlists (kept locally, written back by member 0 at the end).
       double t_ref = t_ref_;
+      bool short_ok = short_valid_;
+      double t_short = t_short_;
       for (std::int64_t step = 0; step < count; ++step) {
         t_new += h;  // every member accumulates the same sums as time_
         double* y = y_.data();
@@ -716,10 +790,14 @@ class Engine final : public DemEngine {
         if constexpr (kSpin)
           for (std::size_t d = 0; d < 3; ++d)
             for (std::size_t i = a; i < b; ++i) y[6 * n + d * n + i] += hh * inv_i * tq_[d * n + i];
+        // (Separate passes: one pass per particle over all of this ran 5 % slower.)
         d2[static_cast<std::size_t>(tid)] = max_displacement2(y, t_new, a, b);
+        ds2[static_cast<std::size_t>(tid)] =
+            short_ok ? max_displacement2(y, t_new, a, b, x_short_ref_.data(), t_short) : 0.0;
         team_->sync();
-        double m = 0.0;
+        double m = 0.0, ms = 0.0;
         for (const double v : d2) m = std::max(m, v);  // +inf stays: NaN-safe per member
+        for (const double v : ds2) ms = std::max(ms, v);
         if (!std::isfinite(m)) {
           if (tid == 0) {
             non_finite = true;
@@ -740,12 +818,18 @@ class Engine final : public DemEngine {
           if (error) return;
           y = y_.data();
           t_ref = t_ref_;
+          short_ok = false;
+        }
+        if (!short_ok || short_invalid(std::sqrt(ms), t_new, t_short)) {
+          build_shortlist(tid, y, t_new);  // the member's own rows and particles: no barrier
+          short_ok = true;
+          t_short = t_new;
         }
         ForceStats& st = stats[static_cast<std::size_t>(tid)];
         st = ForceStats{};
         const ImageShifts sh = ImageShifts::make(box_at(t_new));
-        force_job<contact::SpringMode::kStep, false>(tid, sh, y, f_.data(), tq_.data(), nullptr,
-                                                     h, st);
+        force_job<contact::SpringMode::kStep, false, true>(tid, sh, y, f_.data(), tq_.data(),
+                                                           nullptr, h, st);
         for (std::size_t d = 0; d < 3; ++d)
           for (std::size_t i = a; i < b; ++i) y[3 * n + d * n + i] += hh * f_[d * n + i];
         if constexpr (kSpin)
@@ -768,9 +852,14 @@ class Engine final : public DemEngine {
           return;
         }
       }
-      if (tid == 0) (void)reduce_stats<false>(stats, tq_.data());
+      if (tid == 0) {
+        (void)reduce_stats<false>(stats, tq_.data());
+        short_valid_ = short_ok;
+        t_short_ = t_short;
+      }
     };
     team_->run(job);
+    if (error || non_finite || too_deep) short_valid_ = false;
     counters_.steps += done;
     counters_.events += done;
     counters_.force_evaluations += done;
@@ -879,6 +968,10 @@ class Engine final : public DemEngine {
   std::vector<double> damping_;
   std::vector<std::size_t> bounds_;
   std::vector<std::vector<double>> buffers_;
+  std::vector<Shortlist> shortlists_;  ///< one per thread (verlet_steps)
+  std::vector<double> x_short_ref_;    ///< positions when the shortlists were built (as y's)
+  double t_short_ = 0.0;               ///< and the time
+  bool short_valid_ = false;           ///< false after any rebuild of the list, load or restore
   std::unique_ptr<Dopri5> dp_;
   core::EngineCounters counters_;
   std::int64_t builds_ = 0;

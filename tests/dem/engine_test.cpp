@@ -254,6 +254,42 @@ TEST(DemEngine, FixedThreadCountIsReproducible) {
   EXPECT_LT(dmax, 1e-6);
 }
 
+TEST(DemEngine, ContactHistoryHoldsExactlyTheTouchingPairs) {
+  // Velocity Verlet visits only each thread's shortlist of near pairs; a touching pair missing
+  // from it would never start its contact history. After every step the pairs with history
+  // must be exactly the overlapping pairs of the state (as a loop over the whole list keeps
+  // them), through many rebuilds of the shortlists and of the list.
+  for (const int threads : {1, 2}) {
+    core::Scene sc = sheared_packing(500, "hertz", "mindlin", "verlet");
+    sc.particles.solid_fraction = 0.62;  // lattice gaps of 0.06 sigma: the shear closes them
+    sc.dem.threads = threads;
+    auto e = make_engine(sc, 5);
+    auto& dem = dynamic_cast<DemEngine&>(*e);
+    const double dt = dem.time_step();
+    std::int64_t checked_contacts = 0;
+    const double t0 = 0.13;  // the shear has closed the gaps: ~700 contacts, growing
+    const std::int64_t builds0 = (e->advance_to(t0), dem.list_builds());
+    for (int k = 1; k <= 30; ++k) {
+      e->advance_to(t0 + k * 400 * dt);
+      const core::RestartExtra x = e->restart_extra();
+      const auto& offsets = x.integer.at("dem.offsets");
+      const auto& partner = x.integer.at("dem.partner");
+      const auto& active = x.integer.at("dem.active");
+      std::vector<std::pair<std::int32_t, std::int32_t>> with_history;
+      for (std::size_t i = 0; i + 1 < offsets.size(); ++i)
+        for (auto p = offsets[i]; p < offsets[i + 1]; ++p)
+          if (active[static_cast<std::size_t>(p)] != 0)
+            with_history.emplace_back(static_cast<std::int32_t>(i),
+                                      static_cast<std::int32_t>(partner[static_cast<std::size_t>(p)]));
+      const auto touching = dem.contacts();
+      ASSERT_EQ(with_history, touching) << "threads " << threads << ", sample " << k;
+      checked_contacts += static_cast<std::int64_t>(touching.size());
+    }
+    EXPECT_GT(checked_contacts, 30 * 300) << threads;  // a packing with contacts throughout
+    EXPECT_GT(dem.list_builds(), builds0) << threads;  // and rebuilds of the list in the window
+  }
+}
+
 TEST(DemEngine, TooLargeTimeStepStopsWithAdvice) {
   // On 2 threads too: every member of the team stops after the same step (a member that went
   // on alone would wait at the next barrier for ever).
