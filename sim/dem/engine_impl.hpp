@@ -464,7 +464,13 @@ class Engine final : public DemEngine {
   }
   /// The same for a list built at t_ref.
   [[nodiscard]] bool list_invalid(double dmax, double t, double t_ref) const {
-    return 2.0 * dmax + box_.shear_rate * (1.0 + set_.skin) * (t - t_ref) >= set_.skin;
+    return stale(dmax, t, t_ref, set_.skin);
+  }
+  /// A list of the pairs closer than 1 + skin at t_ref may miss a touching pair at t, once the
+  /// largest non-affine displacement since then is dmax (each pair end moves by at most dmax,
+  /// and the shear shifts pairs within 1 + skin of each other by at most that times the strain).
+  [[nodiscard]] bool stale(double dmax, double t, double t_ref, double skin) const {
+    return 2.0 * dmax + box_.shear_rate * (1.0 + skin) * (t - t_ref) >= skin;
   }
 
   // ---- forces -----------------------------------------------------------------------------
@@ -637,8 +643,7 @@ class Engine final : public DemEngine {
   /// Margin of the shortlists (see Shortlist), a tenth of the list's skin.
   [[nodiscard]] double short_margin() const { return 0.1 * set_.skin; }
   [[nodiscard]] bool short_invalid(double dmax, double t, double t_short) const {
-    const double m = short_margin();
-    return 2.0 * dmax + box_.shear_rate * (1.0 + m) * (t - t_short) >= m;
+    return stale(dmax, t, t_short, short_margin());
   }
 
   /// Builds member tid's shortlist from positions y at time t, and records its own particles'

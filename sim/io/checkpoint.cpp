@@ -335,10 +335,7 @@ void write_checkpoint(const std::string& path, const CheckpointSource& src) {
 }
 
 void write_checkpoint(const std::string& path, const CheckpointData& data) {
-  // Names are checked before anything is built (the sinks check them again as they come).
-  for (const auto& [name, v] : data.extra.real) check_name("restart_extra.real", name);
-  for (const auto& [name, v] : data.extra.integer) check_name("restart_extra.integer", name);
-  for (const auto& [name, v] : data.accumulators) check_name("accumulator", name);
+  // (The sinks check every name as it comes; a bad one removes the temporary file.)
   CheckpointSource src{data.state, {}, data.counters, data.engine, data.scene_toml,
                        data.code_version, data.rng_state, data.accumulators};
   src.extra = [&data](core::RestartSink& sink) {

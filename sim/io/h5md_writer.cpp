@@ -14,7 +14,7 @@ namespace {
 constexpr std::array<std::int64_t, 2> kH5mdVersion = {1, 1};
 constexpr std::array<std::int64_t, 2> kUnitsModuleVersion = {1, 0};
 
-using detail::flatten;
+using detail::flat_view;
 
 std::vector<std::uint64_t> with_frames(std::vector<std::uint64_t> sample_shape) {
   sample_shape.insert(sample_shape.begin(), 0);
@@ -217,11 +217,11 @@ void H5mdWriter::write_frame(const core::Sample& sample) {
   const std::int64_t step = frames_;
   step_.append(std::span<const std::int64_t>(&step, 1));
   time_.append(std::span<const double>(&s.time, 1));
-  position_.append(std::span<const double>(flatten(s.x)));
-  velocity_.append(std::span<const double>(flatten(s.v)));
-  image_.append(std::span<const std::int32_t>(flatten(s.image)));
+  position_.append(flat_view(s.x));
+  velocity_.append(flat_view(s.v));
+  image_.append(flat_view(s.image));
   species_.append(std::span<const std::uint8_t>(s.species));
-  if (has_spin_) spin_.append(std::span<const double>(flatten(s.omega)));
+  if (has_spin_) spin_.append(flat_view(s.omega));
   if (has_le_shift_) le_shift_.append(std::span<const double>(s.le_shift_x));
   const std::array<double, 3> edges = {s.box.length[0], s.box.length[1], s.box.length[2]};
   edges_.append(std::span<const double>(edges));
