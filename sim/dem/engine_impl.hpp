@@ -610,13 +610,15 @@ class Engine final : public DemEngine {
       // Each member sums the thread buffers for its own particles (particle_range), in
       // thread order (fixed): reproducible for a fixed count, and the member's Verlet kick
       // that follows needs no barrier.
+      // Buffer by buffer (contiguous, vectorised loops), the same sums as 0 + b_0 + b_1 + ...
       const auto [a, b] = particle_range(tid);
       for (std::size_t comp = 0; comp < (kSpin ? 6u : 3u); ++comp) {
         double* out = comp < 3 ? f + comp * n : tq + (comp - 3) * n;
-        for (std::size_t i = a; i < b; ++i) {
-          double sum = 0.0;
-          for (int u = 0; u < nt; ++u) sum += buffers_[static_cast<std::size_t>(u)][comp * n + i];
-          out[i] = sum;
+        const double* b0 = buffers_[0].data() + comp * n;
+        for (std::size_t i = a; i < b; ++i) out[i] = 0.0 + b0[i];
+        for (int u = 1; u < nt; ++u) {
+          const double* bu = buffers_[static_cast<std::size_t>(u)].data() + comp * n;
+          for (std::size_t i = a; i < b; ++i) out[i] += bu[i];
         }
       }
     }

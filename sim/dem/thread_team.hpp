@@ -2,12 +2,18 @@
 /// @file thread_team.hpp
 /// A fixed team of threads for the DEM force loop. run(job) calls job(member) on members
 /// 0..size()-1, member 0 being the calling thread, and returns when all have finished; inside a
-/// job, sync() is a barrier of all members. Waiting members block in the kernel (std::barrier
-/// and std::atomic::wait: a short spin, then a futex) rather than spinning, so a team that
-/// shares a core with another process keeps most of its pace: with OpenMP's default
-/// spin-waiting, a 2-thread run beside one busy process slowed down up to 30-fold.
+/// job, sync() is a barrier of all members.
+///
+/// Waiting members spin for a bounded, adaptive time, then block in the kernel (a futex
+/// through std::atomic::wait). The spin catches the short waits of a balanced step without the
+/// scheduler's wake-up latency (tens of microseconds on a virtual machine, more than a Verlet
+/// step of 10^4 beads takes on one core). Each thread's budget doubles while its waits end
+/// within it (up to the team's limit, kSpin by default) and halves when one blocks, so a team
+/// that shares a core with another process soon blocks almost at once and leaves the core to
+/// its partner. (With OpenMP's default unbounded spin-waiting, a 2-thread run beside one busy
+/// process slowed down up to 30-fold.)
 #include <atomic>
-#include <barrier>
+#include <chrono>
 #include <cstdint>
 #include <thread>
 #include <vector>
@@ -16,8 +22,12 @@ namespace granular::dem {
 
 class ThreadTeam {
  public:
+  /// Longest spin of a waiting member before it blocks (the budget's upper limit).
+  static constexpr std::chrono::microseconds kSpin{50};
+
   /// @param size members including the calling thread (>= 1); size - 1 threads are started
-  explicit ThreadTeam(int size);
+  /// @param spin upper limit of the spin before blocking (0: block at once)
+  explicit ThreadTeam(int size, std::chrono::nanoseconds spin = kSpin);
   ~ThreadTeam();
   ThreadTeam(const ThreadTeam&) = delete;
   ThreadTeam& operator=(const ThreadTeam&) = delete;
@@ -34,24 +44,38 @@ class ThreadTeam {
     }
     fn_ = [](void* ctx, int member) { (*static_cast<Job*>(ctx))(member); };
     ctx_ = &job;
-    generation_.fetch_add(1, std::memory_order_release);
-    generation_.notify_all();
+    release(job_);
     job(0);
-    barrier_.arrive_and_wait();  // the end of the job on every member
+    sync();  // the end of the job on every member
   }
 
   /// Barrier of all members, inside a job.
-  void sync() {
-    if (size_ > 1) barrier_.arrive_and_wait();
+  void sync();
+
+  /// Times a waiting member blocked in the kernel (after its spin ran out), since the start.
+  [[nodiscard]] std::uint64_t blocked_waits() const {
+    return blocked_.load(std::memory_order_relaxed);
   }
 
  private:
+  /// A counter that waiting members watch: they spin, then block, until it changes.
+  struct alignas(64) Signal {
+    std::atomic<std::uint32_t> value{0};
+    std::atomic<int> sleepers{0};
+  };
   void work(int member);
+  /// Advances s and wakes the members that block on it.
+  static void release(Signal& s);
+  /// Returns once s differs from `seen`.
+  void await(Signal& s, std::uint32_t seen);
 
   int size_;
-  std::barrier<> barrier_;
-  std::atomic<std::uint64_t> generation_{0};
+  std::chrono::nanoseconds spin_;
+  alignas(64) std::atomic<int> arrived_{0};
+  Signal phase_;  ///< barrier generations
+  Signal job_;    ///< job generations (run() and the destructor)
   std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> blocked_{0};
   void (*fn_)(void*, int) = nullptr;
   void* ctx_ = nullptr;
   std::vector<std::thread> threads_;
