@@ -235,6 +235,7 @@ class EdmdEngine final : public core::Engine {
     const std::vector<std::int64_t> iscalars = {stalled_, next_relabel_,
                                                 static_cast<std::int64_t>(rows_.capacity())};
     sink.integer("edmd.scalars", iscalars);
+    sink.integer("edmd.rows", rows_.layout());
   }
 
   /// Restores a run: exactly from restart_extra()'s internal state when the extra data holds it
@@ -411,7 +412,8 @@ class EdmdEngine final : public core::Engine {
     t0_ = scal.size() > 3 ? scal[3] : 0.0;
     stalled_ = iscal[0];
     next_relabel_ = iscal[1];
-    const auto cap = static_cast<std::size_t>(std::clamp<std::int64_t>(iscal[2], 0, 32767));
+    // iscal[2], the largest row capacity, is informative only: the stored layout (edmd.rows)
+    // gives the rows' slots.
     set_counters(cnt);
 
     id_.resize(n_);
@@ -465,7 +467,16 @@ class EdmdEngine final : public core::Engine {
     std::iota(sequence.begin(), sequence.end(), 0);
     std::stable_sort(sequence.begin(), sequence.end(),
                      [&](std::int32_t a, std::int32_t b) { return slot[a] < slot[b]; });
-    rows_.build(nc_, cell_, std::move(data), &sequence, cap);
+    // The rows' slot ranges (checkpoints from before the per-row capacities lack them and get
+    // a fresh layout, which continues the same trajectory: capacities never change the order
+    // inside a row).
+    const auto rows_it = extra.integer.find("edmd.rows");
+    try {
+      rows_.build(nc_, cell_, std::move(data), &sequence,
+                  rows_it != extra.integer.end() ? &rows_it->second : nullptr);
+    } catch (const std::invalid_argument& e) {
+      fail(std::string("have an unusable cell layout (") + e.what() + ")");
+    }
     check_slot_range();
     queue_.resize(n_);
     for (std::size_t k = 0; k < n_; ++k)

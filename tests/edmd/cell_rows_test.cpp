@@ -13,9 +13,11 @@
 // Invariants (checked by `check_layout`):
 //   * geometry: cells_per_row() == w; for every cell row(c) == row(cx, cy, cz) == the formula,
 //     local(cx) == cx % w;
-//   * per row r: begin(r, 0) == base(r) == r * capacity(), starts(r)[l] == begin(r, l) - base(r),
-//     begin(r, l) is non-decreasing in l, begin(r, w) - begin(r, 0) == count(r) == number of
-//     reference particles in row r (i.e. in the cells of that chunk only), count(r) <= capacity();
+//   * per row r: begin(r, 0) == base(r), the rows' slot ranges [base(r), base(r) + capacity(r))
+//     lie inside [0, slot_count()) and do not overlap, capacity(r) <= capacity(),
+//     starts(r)[l] == begin(r, l) - base(r), begin(r, l) is non-decreasing in l,
+//     begin(r, w) - begin(r, 0) == count(r) == number of reference particles in row r (i.e. in
+//     the cells of that chunk only), count(r) <= capacity(r);
 //     the local cells of the last chunk that have no real x cell stay empty;
 //   * per cell (cx, cy, cz): the ids in [begin(row(c), local(cx)), begin(row(c), local(cx) + 1))
 //     are exactly the reference ids of that cell (as sorted sets), and slot_of(data()[k].id) == k;
@@ -144,6 +146,7 @@ bool same_payload(const HotSlot& a, const HotSlot& b) {
   }
 
   std::size_t total = 0;
+  std::vector<char> owned(cr.slot_count(), 0);  // slots already claimed by a row
   for (std::int32_t cz = 0; cz < nc[2]; ++cz) {
     for (std::int32_t cy = 0; cy < nc[1]; ++cy) {
       for (std::int32_t k = 0; k < g.nchunk; ++k) {
@@ -152,9 +155,19 @@ bool same_payload(const HotSlot& a, const HotSlot& b) {
         if (r != g.row(x0, cy, cz))
           return ::testing::AssertionFailure() << "row(" << x0 << "," << cy << "," << cz
                                                << ")=" << r << " expected " << g.row(x0, cy, cz);
-        if (cr.base(r) != r * cap || cr.begin(r, 0) != r * cap)
-          return ::testing::AssertionFailure() << "row " << r << ": begin(r,0)=" << cr.begin(r, 0)
-                                               << " base=" << cr.base(r) << " != r*cap=" << r * cap;
+        if (cr.begin(r, 0) != cr.base(r))
+          return ::testing::AssertionFailure()
+                 << "row " << r << ": begin(r,0)=" << cr.begin(r, 0) << " != base=" << cr.base(r);
+        if (cr.capacity(r) > cap || cr.base(r) + cr.capacity(r) > cr.slot_count())
+          return ::testing::AssertionFailure()
+                 << "row " << r << ": slots [" << cr.base(r) << ", +" << cr.capacity(r)
+                 << ") beyond slot_count=" << cr.slot_count() << " or capacity()=" << cap;
+        for (std::size_t k = cr.base(r); k < cr.base(r) + cr.capacity(r); ++k) {
+          if (owned[k])
+            return ::testing::AssertionFailure()
+                   << "row " << r << ": slot " << k << " also belongs to another row";
+          owned[k] = 1;
+        }
         if (cr.count(r) != per_row[r])
           return ::testing::AssertionFailure()
                  << "row " << r << ": count=" << cr.count(r) << " expected " << per_row[r];
@@ -162,9 +175,9 @@ bool same_payload(const HotSlot& a, const HotSlot& b) {
           return ::testing::AssertionFailure()
                  << "row " << r << ": begin(r,w)-begin(r,0)=" << cr.begin(r, w) - cr.begin(r, 0)
                  << " != count=" << cr.count(r);
-        if (cr.count(r) > cap)
+        if (cr.count(r) > cr.capacity(r))
           return ::testing::AssertionFailure()
-                 << "row " << r << ": count=" << cr.count(r) << " > capacity=" << cap;
+                 << "row " << r << ": count=" << cr.count(r) << " > capacity(r)=" << cr.capacity(r);
         for (std::int32_t l = 0; l <= w; ++l)
           if (cr.base(r) + static_cast<std::size_t>(cr.starts(r)[l]) != cr.begin(r, l))
             return ::testing::AssertionFailure()
@@ -239,8 +252,8 @@ bool same_payload(const HotSlot& a, const HotSlot& b) {
     const std::int32_t s = cr.slot_of(id);
     if (s < 0) return ::testing::AssertionFailure() << "id " << id << ": slot_of = " << s;
     const std::size_t r = g.row(m.cell[id]);
-    if (static_cast<std::size_t>(s) < r * cap ||
-        static_cast<std::size_t>(s) >= r * cap + cr.count(r))
+    if (static_cast<std::size_t>(s) < cr.base(r) ||
+        static_cast<std::size_t>(s) >= cr.base(r) + cr.count(r))
       return ::testing::AssertionFailure()
              << "id " << id << ": slot " << s << " outside its row " << r;
     if (cr.data()[s].id != static_cast<std::int32_t>(id))
@@ -662,6 +675,7 @@ TEST(CellRows, ChunkBoundaryMovesSmall) {
 
 struct RunStats {
   std::size_t steps = 0, crossings = 0, wraps = 0, moves = 0, row_moves = 0, grows = 0;
+  std::int64_t compactions = 0;
   std::vector<std::int32_t> final_slots;  ///< slot_of(id) at the end (for determinism checks)
 };
 
@@ -693,7 +707,7 @@ void random_sequence(std::uint64_t seed, const Int3& nc, std::size_t n, std::siz
 
   // Moves id to cell `to` by remove + insert, checking and refreshing the payload on the way.
   auto move_to = [&](std::size_t id, const Int3& to, std::size_t op) {
-    const std::size_t cap_before = cr.capacity();
+    const std::int64_t changes_before = cr.layout_changes();
     HotSlot s = cr.remove(m.cell[id], id);
     ASSERT_EQ(s.id, static_cast<std::int32_t>(id)) << "op " << op;
     ASSERT_TRUE(same_payload(s, m.data[id])) << "op " << op << ": remove returned wrong data";
@@ -704,9 +718,8 @@ void random_sequence(std::uint64_t seed, const Int3& nc, std::size_t n, std::siz
     if (cr.row(to) != cr.row(m.cell[id])) ++st.row_moves;
     cr.insert(to, s);
     m.cell[id] = to;
-    if (cr.capacity() != cap_before) {
+    if (cr.layout_changes() != changes_before) {
       ++st.grows;
-      ASSERT_GT(cr.capacity(), cap_before) << "op " << op;
       ASSERT_TRUE(check_layout(cr, m, false)) << "after grow at op " << op;
     }
   };
@@ -784,6 +797,7 @@ void random_sequence(std::uint64_t seed, const Int3& nc, std::size_t n, std::siz
     }
   }
   ASSERT_TRUE(check_layout(cr, m, false)) << "at end";
+  st.compactions = cr.compactions();
   st.final_slots.resize(n);
   for (std::size_t id = 0; id < n; ++id) st.final_slots[id] = cr.slot_of(id);
 }
@@ -796,7 +810,37 @@ TEST(CellRows, RandomSequenceMatchesModel) {
   EXPECT_GT(st.wraps, 1000u);
   EXPECT_GT(st.row_moves, 10000u);
   EXPECT_GE(st.grows, 1u);
+  EXPECT_GE(st.compactions, 1);  // the crowding uses up the reserve: rows are laid out afresh
+  EXPECT_LT(static_cast<std::size_t>(st.compactions), st.grows);  // most grows are row moves
   EXPECT_EQ(st.crossings, 0u);  // a single row per line: no chunk boundary
+}
+
+// Capacities follow the rows' populations: rows filled three times as much as the others (as
+// an FCC lattice fills them) do not make every row that large.
+TEST(CellRows, CapacitiesFollowTheRowPopulations) {
+  const Int3 nc(8, 8, 8);  // one row per line, 64 rows
+  Model m;
+  m.nc = nc;
+  std::mt19937_64 rng(17);
+  std::uniform_int_distribution<std::int32_t> ux(0, nc[0] - 1);
+  for (std::int32_t cz = 0; cz < nc[2]; ++cz)
+    for (std::int32_t cy = 0; cy < nc[1]; ++cy) {
+      const int per_row = (cy % 2 == 0) ? 60 : 20;
+      for (int k = 0; k < per_row; ++k) {
+        m.cell.push_back(Int3(ux(rng), cy, cz));
+        HotSlot h;
+        h.x = Vec3(static_cast<double>(m.data.size()), 0.0, 0.0);
+        h.id = static_cast<std::int32_t>(m.data.size());
+        m.data.push_back(h);
+      }
+    }
+  CellRows cr;
+  cr.build(nc, m.cell, build_input(m));
+  ASSERT_TRUE(check_layout(cr, m, true));
+  const double n = static_cast<double>(m.cell.size());
+  // slack(60) = 4 + 2*7 = 18, slack(20) = 4 + 2*4 = 12: 78 + 32 slots per two rows of 80.
+  EXPECT_EQ(cr.slot_count(), static_cast<std::size_t>(32 * 78 + 32 * 32));
+  EXPECT_LT(static_cast<double>(cr.slot_count()), 1.4 * n);  // a common capacity: 2.0 n
 }
 
 TEST(CellRows, RandomSequenceFourXCells) {
@@ -855,6 +899,78 @@ TEST(CellRows, RandomSequenceDegenerateGrids) {
   }
 }
 
+// A store rebuilt from another's slot order and layout() is the same store, slot for slot, and
+// stays the same through the row moves and compactions that follow.
+TEST(CellRows, RebuildFromLayoutReproducesTheStoreAndItsGrowth) {
+  std::mt19937_64 rng(2024);
+  const Int3 nc(7, 5, 6);
+  Model m = random_model(rng, nc, 500);
+  CellRows a;
+  a.build(nc, m.cell, build_input(m));
+  const Int3 hot(3, 2, 2);
+  std::size_t next = 0;
+  auto crowd_one = [&](CellRows& cr, std::size_t id) {
+    const HotSlot s = cr.remove(m.cell[id], id);
+    cr.insert(hot, s);
+  };
+  // Crowd the hot cell until a row has moved.
+  while (a.layout_changes() == 0) {
+    crowd_one(a, next);
+    m.cell[next] = hot;
+    ++next;
+  }
+  std::vector<HotSlot> data(m.cell.size());
+  for (std::size_t id = 0; id < data.size(); ++id) data[id] = a.at(id);
+  const std::vector<std::int32_t> seq = a.slot_order();
+  const std::vector<std::int64_t> layout = a.layout();
+  CellRows b;
+  b.build(nc, m.cell, data, &seq, &layout);
+  ASSERT_TRUE(check_layout(b, m, false));
+  ASSERT_EQ(b.layout(), layout);
+  for (std::size_t id = 0; id < data.size(); ++id) ASSERT_EQ(b.slot_of(id), a.slot_of(id));
+  // The same operations on both, through at least one compaction.
+  const std::int64_t compactions = a.compactions();
+  while (a.compactions() == compactions && next < m.cell.size()) {
+    const Int3 from = m.cell[next];
+    crowd_one(a, next);
+    const HotSlot s = b.remove(from, next);
+    b.insert(hot, s);
+    m.cell[next] = hot;
+    ++next;
+    ASSERT_EQ(b.layout(), a.layout()) << "after " << next << " moves";
+  }
+  EXPECT_GT(a.compactions(), compactions);
+  ASSERT_TRUE(check_layout(b, m, false));
+  for (std::size_t id = 0; id < data.size(); ++id) EXPECT_EQ(b.slot_of(id), a.slot_of(id));
+  // A layout that does not fit the populations is refused.
+  std::vector<std::int64_t> bad = layout;
+  bad[3] = 0;  // row 0 with no slots
+  CellRows c;
+  std::vector<std::int32_t> seq2 = b.slot_order();
+  EXPECT_THROW(c.build(nc, m.cell, data, &seq2, &bad), std::invalid_argument);
+}
+
+// Particles that start in one row and spread over all rows need more slack in total than the
+// store reserved at its build: a compaction then moves it to a larger allocation.
+TEST(CellRows, SpreadingOutGrowsTheStoreBeyondItsReserve) {
+  std::mt19937_64 rng(77);
+  const Int3 nc(7, 5, 6);
+  Model m = random_model(rng, nc, 500);
+  for (auto& c : m.cell) c = Int3(2, 1, 1);
+  CellRows cr;
+  cr.build(nc, m.cell, build_input(m));
+  const std::int64_t reserve0 = cr.layout()[0];
+  for (std::size_t id = 0; id < m.cell.size(); ++id) {
+    const Int3 to = random_cell(rng, nc);
+    const HotSlot s = cr.remove(m.cell[id], id);
+    cr.insert(to, s);
+    m.cell[id] = to;
+  }
+  ASSERT_TRUE(check_layout(cr, m, false));
+  EXPECT_GE(cr.compactions(), 1);
+  EXPECT_GT(cr.layout()[0], reserve0);
+}
+
 }  // namespace
 
 namespace granular::edmd {
@@ -867,7 +983,7 @@ TEST(CellRows, RefusesRowsBeyondSixteenBitOffsets) {
   for (const std::size_t n : {std::size_t{20000}, std::size_t{40000}}) {
     const std::vector<core::Int3> cells(n, core::Int3(1, 2, 3));
     CellRows rows;
-    if (n == 20000) {  // 20000 + 5000 slack slots still fit
+    if (n == 20000) {  // 20000 + 286 slack slots still fit
       EXPECT_NO_THROW(rows.build(nc, cells, std::vector<HotSlot>(n)));
       EXPECT_EQ(rows.count(rows.row(core::Int3(1, 2, 3))), n);
     } else {
