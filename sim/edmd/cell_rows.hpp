@@ -15,8 +15,9 @@
 /// particle per later cell of the two rows (O(kMaxRowCells)).
 ///
 /// Capacities are per row: a build gives each row its population plus a slack (slack()), so
-/// the store holds about 1.3 slots per particle however unevenly the rows are filled (an FCC
-/// lattice fills some rows three times as much as others). A row that runs out of slots moves
+/// the store holds about 1.6 slots per particle for rows of 20 (phi = 0.4) however unevenly the
+/// rows are filled (an FCC lattice fills some rows three times as much as others; with the
+/// fullest row's capacity for all rows that took 3.8 slots per particle). A row that runs out of slots moves
 /// to the end of the store with half as many slots again; when the store's reserve for such
 /// moves is used up, all rows are laid out afresh (compact()). All operations are
 /// deterministic, and neither a move nor a compaction changes the order inside a row, so the

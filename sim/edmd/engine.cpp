@@ -97,6 +97,22 @@ class EdmdEngine final : public core::Engine {
         g_(gravity_ ? phys.gravity : Vec3::Zero()) {
     restore(s, {});
   }
+  /// The same from a state that the engine keeps as its synchronised state (no copy of it);
+  /// take_state() gives it back.
+  EdmdEngine(const Physics& phys, Rest rest, core::ParticleState&& s)
+      : phys_(phys),
+        rest_(rest),
+        bounded_(!phys.walls.empty()),
+        gravity_(!phys.walls.empty() && phys.gravity.squaredNorm() > 0.0),
+        g_(gravity_ ? phys.gravity : Vec3::Zero()) {
+    sync_ = std::move(s);
+    restore(sync_, {});
+  }
+  /// The synchronised state at time(), moved out of the engine (which is then unusable).
+  [[nodiscard]] core::ParticleState take_state() {
+    (void)state();
+    return std::move(sync_);
+  }
 
   [[nodiscard]] std::string name() const override { return "edmd"; }
   [[nodiscard]] double time() const override { return time_; }
@@ -120,9 +136,10 @@ class EdmdEngine final : public core::Engine {
         // Periodic relabelling in cell order (locality of the per-particle arrays), every
         // kRelabelEvents events per particle: deterministic, and a restart continues the same
         // schedule because the restart data carry next_relabel_ and the whole internal state.
+        // The engine rebuilds from its own synchronised state (rebuild() only reads it), with
+        // no copy of it (a copy was the run's memory peak at large N).
         time_ = now_;
-        const core::ParticleState snapshot = state();
-        rebuild(snapshot, relabel_extra());
+        rebuild(state(), relabel_extra());
         continue;
       }
       const std::size_t i = queue_.top();
@@ -197,12 +214,16 @@ class EdmdEngine final : public core::Engine {
       for (std::size_t k = 0; k < n_; ++k) fill(k, integer);
       sink.integer(name, integer);
     };
-    put_real("edmd.hot", 7, [&](std::size_t k, std::vector<double>& out) {
-      const HotSlot& h = rows_.at(k);
-      for (int d = 0; d < 3; ++d) out.push_back(h.x[d]);
-      for (int d = 0; d < 3; ++d) out.push_back(h.v[d]);
-      out.push_back(h.t);
+    // The stored states in three parts (older checkpoints hold them as edmd.hot, 7 values per
+    // label): at most 3 values per label in one array at a time.
+    put_real("edmd.hot_x", 3, [&](std::size_t k, std::vector<double>& out) {
+      for (int d = 0; d < 3; ++d) out.push_back(rows_.at(k).x[d]);
     });
+    put_real("edmd.hot_v", 3, [&](std::size_t k, std::vector<double>& out) {
+      for (int d = 0; d < 3; ++d) out.push_back(rows_.at(k).v[d]);
+    });
+    put_real("edmd.hot_t", 1,
+             [&](std::size_t k, std::vector<double>& out) { out.push_back(rows_.at(k).t); });
     put_real("edmd.event_times", 2, [&](std::size_t k, std::vector<double>& out) {
       out.push_back(events_[k].t_coll);
       out.push_back(events_[k].t_transit);
@@ -221,11 +242,20 @@ class EdmdEngine final : public core::Engine {
       out.push_back(events_[k].partner_count);
       out.push_back(events_[k].transit_kind);
     });
-    put_integer("edmd.labels", 11, [&](std::size_t k, std::vector<std::int64_t>& out) {
+    // The label table in four parts of at most 3 values per label (restore_exact() joins them;
+    // older checkpoints hold it whole, 11 values per label, as edmd.labels): the largest array
+    // built at once is the checkpoint's memory peak.
+    put_integer("edmd.label_ids", 2, [&](std::size_t k, std::vector<std::int64_t>& out) {
       out.push_back(id_[k]);
       out.push_back(rows_.slot_of(k));
+    });
+    put_integer("edmd.label_cells", 3, [&](std::size_t k, std::vector<std::int64_t>& out) {
       for (int d = 0; d < 3; ++d) out.push_back(cell_[k][d]);
+    });
+    put_integer("edmd.label_images", 3, [&](std::size_t k, std::vector<std::int64_t>& out) {
       for (int d = 0; d < 3; ++d) out.push_back(image_[k][d]);
+    });
+    put_integer("edmd.label_counts", 3, [&](std::size_t k, std::vector<std::int64_t>& out) {
       out.push_back(strip_[k]);
       out.push_back(ncoll_[k]);
       out.push_back(rapid_[k]);
@@ -242,7 +272,7 @@ class EdmdEngine final : public core::Engine {
   /// (checkpoints of this engine), else by rebuilding from the synchronised state (a new run, or
   /// a state from elsewhere).
   void restore(const core::ParticleState& s, const core::RestartExtra& extra) override {
-    if (extra.real.count("edmd.hot") != 0) {
+    if (extra.real.count("edmd.hot_x") != 0 || extra.real.count("edmd.hot") != 0) {
       restore_exact(s, extra);
     } else {
       rebuild(s, extra);
@@ -329,11 +359,12 @@ class EdmdEngine final : public core::Engine {
   }
 
  private:
-  /// Takes the size, box and output arrays of state `s` and sets up the cell grid.
+  /// Takes the size, box and output arrays of state `s` and sets up the cell grid. `s` may be
+  /// sync_ itself (a relabelling, or a state moved into the engine).
   void adopt(const core::ParticleState& s) {
     n_ = s.size();
     box_ = s.box;
-    sync_ = s;
+    if (&s != &sync_) sync_ = s;
     if (kRough && sync_.omega.size() != n_) sync_.omega.assign(n_, Vec3::Zero());
     if (sync_.image.size() != n_) sync_.image.assign(n_, Int3::Zero());
     if (sync_.le_shift_x.size() != n_) sync_.le_shift_x.assign(n_, 0.0);
@@ -388,12 +419,53 @@ class EdmdEngine final : public core::Engine {
     auto integer = [&](const char* k, std::size_t size) -> const std::vector<std::int64_t>& {
       return array(extra.integer, k, size);
     };
-    const auto& hot = real("edmd.hot", 7 * n);
+    // The stored states, 7 values per label: whole (older checkpoints) or from three parts.
+    std::vector<double> hot_joined;
+    const std::vector<double>* hot_table = nullptr;
+    if (extra.real.count("edmd.hot") != 0) {
+      hot_table = &real("edmd.hot", 7 * n);
+    } else {
+      const auto& hx = real("edmd.hot_x", 3 * n);
+      const auto& hv = real("edmd.hot_v", 3 * n);
+      const auto& ht = real("edmd.hot_t", n);
+      hot_joined.resize(7 * n);
+      for (std::size_t k = 0; k < n; ++k) {
+        for (std::size_t d = 0; d < 3; ++d) {
+          hot_joined[7 * k + d] = hx[3 * k + d];
+          hot_joined[7 * k + 3 + d] = hv[3 * k + d];
+        }
+        hot_joined[7 * k + 6] = ht[k];
+      }
+      hot_table = &hot_joined;
+    }
+    const auto& hot = *hot_table;
     const auto& ev_t = real("edmd.event_times", 2 * n);
     const auto& le = real("edmd.le_shift", n);
     const auto& tl = real("edmd.t_last_collision", n);
     const auto& ev_i = integer("edmd.events", 3 * n);
-    const auto& per = integer("edmd.labels", 11 * n);
+    // The label table, 11 values per label: whole (older checkpoints) or from its four parts.
+    std::vector<std::int64_t> joined;
+    const std::vector<std::int64_t>* per_table = nullptr;
+    if (extra.integer.count("edmd.labels") != 0) {
+      per_table = &integer("edmd.labels", 11 * n);
+    } else {
+      const auto& ids = integer("edmd.label_ids", 2 * n);
+      const auto& cells = integer("edmd.label_cells", 3 * n);
+      const auto& images = integer("edmd.label_images", 3 * n);
+      const auto& counts = integer("edmd.label_counts", 3 * n);
+      joined.resize(11 * n);
+      for (std::size_t k = 0; k < n; ++k) {
+        std::int64_t* q = &joined[11 * k];
+        for (std::size_t c = 0; c < 2; ++c) q[c] = ids[2 * k + c];
+        for (std::size_t c = 0; c < 3; ++c) {
+          q[2 + c] = cells[3 * k + c];
+          q[5 + c] = images[3 * k + c];
+          q[8 + c] = counts[3 * k + c];
+        }
+      }
+      per_table = &joined;
+    }
+    const auto& per = *per_table;
     // Checkpoints written before the bounded scenes hold 3 scalars and 6 counters.
     const auto scal_it = extra.real.find("edmd.scalars");
     const auto& scal =
@@ -1477,21 +1549,31 @@ Physics physics_of(const core::Scene& scene) {
 
 /// The only std::visit over the scene's physics variants: maps them to the explicit list of
 /// supported instantiations {ConstantE, ImpactVelocityE} x {smooth, rough}.
-std::unique_ptr<core::Engine> build(const core::Scene& scene, const core::ParticleState& state) {
+/// The engine of the scene's physics around `state`: copied from an lvalue, moved in (no copy
+/// beside the engine's own) from an rvalue.
+template <class State>
+std::unique_ptr<core::Engine> build(const core::Scene& scene, State&& state) {
   const Physics phys = physics_of(scene);
   const core::UnitSystem u = core::reduced_units(scene);
   const bool rough = std::holds_alternative<core::RoughWalton>(scene.tangential);
+  // One branch runs, so `state` is forwarded once.
   return std::visit(
       [&](const auto& r) -> std::unique_ptr<core::Engine> {
         using R = std::decay_t<decltype(r)>;
         if constexpr (std::is_same_v<R, core::ConstantRestitution>) {
           const ConstantE rest{r.e};
-          if (rough) return std::make_unique<EdmdEngine<ConstantE, true>>(phys, rest, state);
-          return std::make_unique<EdmdEngine<ConstantE, false>>(phys, rest, state);
+          if (rough)
+            return std::make_unique<EdmdEngine<ConstantE, true>>(phys, rest,
+                                                                  std::forward<State>(state));
+          return std::make_unique<EdmdEngine<ConstantE, false>>(phys, rest,
+                                                                 std::forward<State>(state));
         } else {
           const ImpactVelocityE rest{r.e0, r.v0 * u.time / u.length};
-          if (rough) return std::make_unique<EdmdEngine<ImpactVelocityE, true>>(phys, rest, state);
-          return std::make_unique<EdmdEngine<ImpactVelocityE, false>>(phys, rest, state);
+          if (rough)
+            return std::make_unique<EdmdEngine<ImpactVelocityE, true>>(phys, rest,
+                                                                        std::forward<State>(state));
+          return std::make_unique<EdmdEngine<ImpactVelocityE, false>>(phys, rest,
+                                                                       std::forward<State>(state));
         }
       },
       scene.restitution);
@@ -1560,13 +1642,17 @@ core::ParticleState initial_state(const core::Scene& scene) {
     s.x = core::fcc_positions(n, core::fcc_layout(scene.particles.count, aspect), fill, rng);
     if (scene.initial.melt_collisions_per_particle > 0.0) {
       // Melt stage: elastic smooth spheres, no shear (walls at rest), Maxwellian at theta = 1.
-      // The melt engine starts from `s` itself (no second copy of the state: the stage is the
-      // run's memory peak at large N); only its positions are kept.
+      // The melt engine takes `s` over as its own synchronised state and gives it back at the
+      // end (no second copy of the state: the stage is the run's memory peak at large N); only
+      // its positions are kept.
       const double shear_rate = s.box.shear_rate;
       s.box.shear_rate = 0.0;
       maxwell_velocities(s.v, 1.0, rng);
+      const core::Box box = s.box;
+      const double time = s.time;
+      const bool had_species = !s.species.empty();
       {
-        EdmdEngine<ConstantE, false> e(melt_physics, ConstantE{1.0}, s);
+        EdmdEngine<ConstantE, false> e(melt_physics, ConstantE{1.0}, std::move(s));
         const auto target = static_cast<std::int64_t>(scene.initial.melt_collisions_per_particle *
                                                       static_cast<double>(n) / 2.0);
         double t = 0.0;
@@ -1574,12 +1660,17 @@ core::ParticleState initial_state(const core::Scene& scene) {
           e.advance_to(t += 0.05);
           core::throw_if_interrupted("the melt stage of the initial state");
         }
-        const core::ParticleState& m = e.state();
-        for (std::size_t i = 0; i < n; ++i) {
-          s.x[i] = m.x[i];
+        s = e.take_state();
+        // Only the positions come from the melt: its clock, box offsets, images and the
+        // arrays the engine added are not the run's.
+        s.time = time;
+        s.box = box;
+        std::fill(s.image.begin(), s.image.end(), Int3::Zero());
+        std::fill(s.le_shift_x.begin(), s.le_shift_x.end(), 0.0);
+        if (!had_species) s.species.clear();
+        for (std::size_t i = 0; i < n; ++i)
           for (int d = 0; d < (s.box.bounded ? 2 : 3); ++d)
             s.x[i][d] -= L[d] * std::floor(s.x[i][d] / L[d] + 0.5);
-        }
       }
       s.box.shear_rate = shear_rate;
       std::fill(s.v.begin(), s.v.end(), Vec3::Zero());

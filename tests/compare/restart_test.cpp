@@ -413,6 +413,65 @@ TEST(Memory, RefusesASceneThatCannotFit) {
 
 /// A checkpoint whose state or accumulators are invalid is refused on --resume, with a message
 /// naming what is wrong (each case used to resume with exit 0).
+// A checkpoint in the older layout (the stored states and the label table whole, as edmd.hot
+// and edmd.labels, and no cell layout edmd.rows) resumes the same trajectory: the parts are
+// joined, and a fresh cell layout keeps the order inside the rows, which is all the trajectory
+// depends on.
+TEST(Restart, AnOlderCheckpointLayoutResumesTheSameTrajectory) {
+  const fs::path dir = fs::temp_directory_path() / "granular_restart_old_layout";
+  fs::remove_all(dir);
+  compare::RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = (dir / "a").string();
+  compare::run_scene(restart_scene(4.0), opt);
+  opt.out_dir = (dir / "b").string();
+  compare::run_scene(restart_scene(2.0), opt);
+  io::CheckpointData ck = io::read_checkpoint((dir / "b" / "checkpoint.h5").string());
+  auto& in = ck.extra.integer;
+  ASSERT_EQ(in.count("edmd.rows"), 1u);
+  ASSERT_EQ(in.count("edmd.labels"), 0u);
+  const std::size_t n = ck.state.size();
+  std::vector<std::int64_t> table(11 * n);
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t c = 0; c < 2; ++c) table[11 * k + c] = in.at("edmd.label_ids")[2 * k + c];
+    for (std::size_t c = 0; c < 3; ++c) {
+      table[11 * k + 2 + c] = in.at("edmd.label_cells")[3 * k + c];
+      table[11 * k + 5 + c] = in.at("edmd.label_images")[3 * k + c];
+      table[11 * k + 8 + c] = in.at("edmd.label_counts")[3 * k + c];
+    }
+  }
+  for (const char* part :
+       {"edmd.label_ids", "edmd.label_cells", "edmd.label_images", "edmd.label_counts", "edmd.rows"})
+    in.erase(part);
+  in["edmd.labels"] = table;
+  auto& re = ck.extra.real;
+  std::vector<double> hot(7 * n);
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t d = 0; d < 3; ++d) {
+      hot[7 * k + d] = re.at("edmd.hot_x")[3 * k + d];
+      hot[7 * k + 3 + d] = re.at("edmd.hot_v")[3 * k + d];
+    }
+    hot[7 * k + 6] = re.at("edmd.hot_t")[k];
+  }
+  for (const char* part : {"edmd.hot_x", "edmd.hot_v", "edmd.hot_t"}) re.erase(part);
+  re["edmd.hot"] = hot;
+  fs::create_directories(dir / "old");
+  io::write_checkpoint((dir / "old" / "checkpoint.h5").string(), ck);
+  opt.out_dir = (dir / "c").string();
+  opt.resume_from = (dir / "old" / "checkpoint.h5").string();
+  compare::run_scene(restart_scene(4.0), opt);
+  const io::CheckpointData a = io::read_checkpoint((dir / "a" / "checkpoint.h5").string());
+  const io::CheckpointData c = io::read_checkpoint((dir / "c" / "checkpoint.h5").string());
+  ASSERT_EQ(a.state.size(), c.state.size());
+  EXPECT_EQ(a.state.time, c.state.time);
+  for (std::size_t i = 0; i < a.state.size(); ++i) {
+    ASSERT_EQ(a.state.x[i], c.state.x[i]) << "particle " << i;
+    ASSERT_EQ(a.state.v[i], c.state.v[i]) << "particle " << i;
+  }
+  EXPECT_EQ(a.counters.collisions, c.counters.collisions);
+  fs::remove_all(dir);
+}
+
 TEST(Resume, RefusesInvalidCheckpointContents) {
   const fs::path dir = fs::temp_directory_path() / "granular_resume_invalid";
   fs::remove_all(dir);
@@ -436,7 +495,7 @@ TEST(Resume, RefusesInvalidCheckpointContents) {
       {"species", [](io::CheckpointData& c) { c.state.species[2] = 7; }, "species"},
       {"short_accumulator", [](io::CheckpointData& c) { c.accumulators["basic.T"].pop_back(); },
        "basic.T"},
-      {"foreign_engine_data", [](io::CheckpointData& c) { c.extra.real["edmd.hot"][3] += 1e-3; },
+      {"foreign_engine_data", [](io::CheckpointData& c) { c.extra.real["edmd.hot_v"][0] += 1e-3; },
        "disagree"},
   };
   for (const Case& c : cases) {
