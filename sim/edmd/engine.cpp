@@ -55,14 +55,20 @@ struct WallGrid {
   std::vector<Vec3> sites;          ///< wall-frame positions at t = 0, grouped by cell
 };
 
-/// The pending event of one particle.
+/// Bits of a partner's collision counter that a prediction keeps (PendingEvent): it is valid
+/// while they match the partner's counter. A false match needs 2^24 collisions of the partner
+/// within one pending event of the particle, which no run comes near.
+constexpr std::uint32_t kCountMask = (std::uint32_t{1} << 24) - 1;
+
+/// The pending event of one particle (24 bytes: the counter and the transit kind share a word).
 struct PendingEvent {
   double t_coll = kNever;
   double t_transit = kNever;
   std::int32_t partner = -1;
-  std::uint32_t partner_count = 0;
-  std::int8_t transit_kind = -1;  ///< 2*d + (up ? 1 : 0) for axis d, 6/7 for strip -/+
+  std::uint32_t partner_count : 24 = 0;  ///< the partner's counter at the prediction (kCountMask)
+  std::int32_t transit_kind : 8 = -1;  ///< 2*d + (up ? 1 : 0) for axis d, 6/7 for strip -/+
 };
+static_assert(sizeof(PendingEvent) == 24);
 
 /// Partners below -1 are obstacles of the walls (which never change, so such a prediction is
 /// only invalidated by its owner's own collisions): partner = -2 - o, with o the index of a wall
@@ -525,7 +531,7 @@ class EdmdEngine final : public core::Engine {
           kind < -1 || kind > kStripUp)
         fail("have an invalid pending event at label " + std::to_string(k));
       ev.partner = static_cast<std::int32_t>(partner);
-      ev.partner_count = static_cast<std::uint32_t>(ev_i[3 * k + 1]);
+      ev.partner_count = static_cast<std::uint32_t>(ev_i[3 * k + 1]) & kCountMask;
       ev.transit_kind = static_cast<std::int8_t>(kind);
       for (int d = 0; d < 3; ++d) {
         data[k].x[d] = hot[7 * k + static_cast<std::size_t>(d)];
@@ -1178,7 +1184,7 @@ class EdmdEngine final : public core::Engine {
 
   /// True when partner j (or none, j < 0) has not collided since it was predicted.
   [[nodiscard]] bool valid(std::int32_t j, std::uint32_t count) const {
-    return j < 0 || ncoll_[static_cast<std::size_t>(j)] == count;
+    return j < 0 || (ncoll_[static_cast<std::size_t>(j)] & kCountMask) == count;
   }
 
   void finish_prediction(std::size_t i, const Vec3& xi, const ScanBest& best) {
@@ -1187,7 +1193,7 @@ class EdmdEngine final : public core::Engine {
     if (best.partner >= 0) {
       ev.t_coll = best.t;
       ev.partner = best.partner;
-      ev.partner_count = ncoll_[static_cast<std::size_t>(best.partner)];
+      ev.partner_count = ncoll_[static_cast<std::size_t>(best.partner)] & kCountMask;
     } else if (best.partner < -1) {  // a wall particle or a backstop
       ev.t_coll = best.t;
       ev.partner = best.partner;
