@@ -15,9 +15,10 @@
 /// particle per later cell of the two rows (O(kMaxRowCells)).
 ///
 /// Capacities are per row: a build gives each row its population plus a slack (slack()), so
-/// the store holds about 1.6 slots per particle for rows of 20 (phi = 0.4) however unevenly the
-/// rows are filled (an FCC lattice fills some rows three times as much as others; with the
-/// fullest row's capacity for all rows that took 3.8 slots per particle). A row that runs out of slots moves
+/// the store holds about 1.3 slots per particle for rows of 20 (phi = 0.4), and a reserve of a
+/// tenth, however unevenly the rows are filled (an FCC lattice fills some rows three times as
+/// much as others; with the fullest row's capacity for all rows that took 3.8 slots per
+/// particle). A row that runs out of slots moves
 /// to the end of the store with half as many slots again; when the store's reserve for such
 /// moves is used up, all rows are laid out afresh (compact()). All operations are
 /// deterministic, and neither a move nor a compaction changes the order inside a row, so the
@@ -289,10 +290,11 @@ class CellRows {
     place(b, t);
   }
 
-  /// Spare slots a build or compaction gives a row of `count` particles: about two standard
-  /// deviations of a Poisson population, and at least 4.
+  /// Spare slots a build or compaction gives a row of `count` particles: about one standard
+  /// deviation of a Poisson population, and at least 2. (Two standard deviations and at least
+  /// 4 took 0.3 slots per particle more at the same speed.)
   static std::size_t slack(std::size_t count) {
-    return 4 + 2 * static_cast<std::size_t>(std::sqrt(static_cast<double>(count)));
+    return 2 + static_cast<std::size_t>(std::sqrt(static_cast<double>(count)));
   }
 
   /// Sets base_ and cap_ for rows of populations `count` (each row count + slack) and

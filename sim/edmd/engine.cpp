@@ -188,8 +188,7 @@ class EdmdEngine final : public core::Engine {
         sync_.v[i] += tau * g_;
       }
       if constexpr (kRough) sync_.omega[i] = spin_[k];
-      sync_.image[i] = image_[k];
-      sync_.le_shift_x[i] = le_shift_[k];
+      // The images and Lees-Edwards shifts are kept in sync_ itself (transit()).
     }
     return sync_;
   }
@@ -235,7 +234,7 @@ class EdmdEngine final : public core::Engine {
       out.push_back(events_[k].t_transit);
     });
     put_real("edmd.le_shift", 1,
-             [&](std::size_t k, std::vector<double>& out) { out.push_back(le_shift_[k]); });
+             [&](std::size_t k, std::vector<double>& out) { out.push_back(le_shift(k)); });
     put_real("edmd.t_last_collision", 1,
              [&](std::size_t k, std::vector<double>& out) { out.push_back(t_last_coll_[k]); });
     if constexpr (kRough)
@@ -259,7 +258,7 @@ class EdmdEngine final : public core::Engine {
       for (int d = 0; d < 3; ++d) out.push_back(cell_[k][d]);
     });
     put_integer("edmd.label_images", 3, [&](std::size_t k, std::vector<std::int64_t>& out) {
-      for (int d = 0; d < 3; ++d) out.push_back(image_[k][d]);
+      for (int d = 0; d < 3; ++d) out.push_back(image(k)[d]);
     });
     put_integer("edmd.label_counts", 3, [&](std::size_t k, std::vector<std::int64_t>& out) {
       out.push_back(strip_[k]);
@@ -318,15 +317,11 @@ class EdmdEngine final : public core::Engine {
         it != extra.real.end() && it->second.size() == n_)
       t_last = &it->second;
     cell_.resize(n_);
-    image_.resize(n_);
-    le_shift_.resize(n_);
     if constexpr (kRough) spin_.resize(n_);
     t_last_coll_.assign(n_, -kNever);
     for (std::size_t k = 0; k < n_; ++k) {
       const auto i = static_cast<std::size_t>(id_[k]);
       cell_[k] = cell_of_id[i];
-      image_[k] = sync_.image[i];
-      le_shift_[k] = sync_.le_shift_x[i];
       if constexpr (kRough) spin_[k] = sync_.omega[i];
       if (t_last) t_last_coll_[k] = (*t_last)[i];
     }
@@ -360,11 +355,23 @@ class EdmdEngine final : public core::Engine {
            strip_.capacity() * sizeof(std::int32_t) + ncoll_.capacity() * sizeof(std::uint32_t) +
            t_last_coll_.capacity() * sizeof(double) + rapid_.capacity() * sizeof(std::int32_t) +
            id_.capacity() * sizeof(std::int32_t) +
-           spin_.capacity() * sizeof(Vec3) + image_.capacity() * sizeof(Int3) +
-           le_shift_.capacity() * sizeof(double);
+           spin_.capacity() * sizeof(Vec3);
   }
 
  private:
+  /// Image counts and accumulated Lees-Edwards x shift of label k: kept in sync_ (by particle
+  /// id), not in a per-label copy, since only a wrap across a box face changes them.
+  [[nodiscard]] Int3& image(std::size_t k) { return sync_.image[static_cast<std::size_t>(id_[k])]; }
+  [[nodiscard]] const Int3& image(std::size_t k) const {
+    return sync_.image[static_cast<std::size_t>(id_[k])];
+  }
+  [[nodiscard]] double& le_shift(std::size_t k) {
+    return sync_.le_shift_x[static_cast<std::size_t>(id_[k])];
+  }
+  [[nodiscard]] double le_shift(std::size_t k) const {
+    return sync_.le_shift_x[static_cast<std::size_t>(id_[k])];
+  }
+
   /// Takes the size, box and output arrays of state `s` and sets up the cell grid. `s` may be
   /// sync_ itself (a relabelling, or a state moved into the engine).
   void adopt(const core::ParticleState& s) {
@@ -496,11 +503,9 @@ class EdmdEngine final : public core::Engine {
 
     id_.resize(n_);
     cell_.resize(n_);
-    image_.resize(n_);
     strip_.resize(n_);
     ncoll_.resize(n_);
     rapid_.resize(n_);
-    le_shift_.assign(le.begin(), le.end());
     t_last_coll_.assign(tl.begin(), tl.end());
     events_.assign(n_, PendingEvent{});
     if constexpr (kRough) spin_.resize(n_);
@@ -518,7 +523,9 @@ class EdmdEngine final : public core::Engine {
         if (p[2 + d] < 0 || p[2 + d] >= nc_[d])
           fail("put label " + std::to_string(k) + " in a cell outside the grid");
         cell_[k][d] = static_cast<std::int32_t>(p[2 + d]);
-        image_[k][d] = static_cast<std::int32_t>(p[5 + d]);
+        if (p[5 + d] != sync_.image[static_cast<std::size_t>(p[0])][d])
+          fail("do not reproduce the image of particle " + std::to_string(p[0]) +
+               " (the state and the engine data of the checkpoint disagree)");
       }
       strip_[k] = static_cast<std::int32_t>(p[8]);
       ncoll_[k] = static_cast<std::uint32_t>(p[9]);
@@ -541,6 +548,10 @@ class EdmdEngine final : public core::Engine {
       if constexpr (kRough)
         for (int d = 0; d < 3; ++d) spin_[k][d] = (*spin)[3 * k + static_cast<std::size_t>(d)];
     }
+    for (std::size_t k = 0; k < n_; ++k)
+      if (le[k] != le_shift(k))
+        fail("do not reproduce the Lees-Edwards shift of particle " + std::to_string(id_[k]) +
+             " (the state and the engine data of the checkpoint disagree)");
     std::vector<std::int32_t> sequence(n_);
     std::iota(sequence.begin(), sequence.end(), 0);
     std::stable_sort(sequence.begin(), sequence.end(),
@@ -1471,17 +1482,17 @@ class EdmdEngine final : public core::Engine {
       // Periodic wrap across the box face.
       c[d] = (c[d] + nc_[d]) % nc_[d];
       h.x[d] -= dir * box_.length[d];
-      image_[i][d] += dir;
+      image(i)[d] += dir;
       if (d == kGradient && phys_.shear_rate != 0.0) {
         sheared_wrap = true;
         const double off = offset_now_;
         h.x[0] -= dir * off;
         h.v[0] -= dir * phys_.shear_rate * box_.length[2];
-        le_shift_[i] += dir * off;
+        le_shift(i) += dir * off;
         const double lx = box_.length[0];
         const double wraps = std::floor((h.x[0] + 0.5 * lx) * inv_len_[0]);
         h.x[0] -= wraps * lx;
-        image_[i][0] += static_cast<std::int32_t>(wraps);
+        image(i)[0] += static_cast<std::int32_t>(wraps);
         c[0] = floor_cell(h.x[0], 0);
       }
     }
@@ -1525,8 +1536,6 @@ class EdmdEngine final : public core::Engine {
   std::vector<std::int32_t> strip_;
   std::vector<std::uint32_t> ncoll_;  ///< collision counters (invalidate partners' predictions)
   std::vector<Vec3> spin_;
-  std::vector<Int3> image_;
-  std::vector<double> le_shift_;
   std::vector<double> t_last_coll_;
   std::vector<std::int32_t> rapid_;
   std::vector<std::int32_t> id_;  ///< particle id of each internal label (cell order)

@@ -497,6 +497,9 @@ TEST(Resume, RefusesInvalidCheckpointContents) {
        "basic.T"},
       {"foreign_engine_data", [](io::CheckpointData& c) { c.extra.real["edmd.hot_v"][0] += 1e-3; },
        "disagree"},
+      {"foreign_image", [](io::CheckpointData& c) { c.state.image[3][1] += 1; }, "disagree"},
+      {"foreign_le_shift", [](io::CheckpointData& c) { c.state.le_shift_x[6] += 1.0; },
+       "disagree"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);

@@ -838,9 +838,9 @@ TEST(CellRows, CapacitiesFollowTheRowPopulations) {
   cr.build(nc, m.cell, build_input(m));
   ASSERT_TRUE(check_layout(cr, m, true));
   const double n = static_cast<double>(m.cell.size());
-  // slack(60) = 4 + 2*7 = 18, slack(20) = 4 + 2*4 = 12: 78 + 32 slots per two rows of 80.
-  EXPECT_EQ(cr.slot_count(), static_cast<std::size_t>(32 * 78 + 32 * 32));
-  EXPECT_LT(static_cast<double>(cr.slot_count()), 1.4 * n);  // a common capacity: 2.0 n
+  // slack(60) = 2 + 7 = 9, slack(20) = 2 + 4 = 6: 69 + 26 slots per two rows of 80.
+  EXPECT_EQ(cr.slot_count(), static_cast<std::size_t>(32 * 69 + 32 * 26));
+  EXPECT_LT(static_cast<double>(cr.slot_count()), 1.2 * n);  // a common capacity: 1.9 n
 }
 
 TEST(CellRows, RandomSequenceFourXCells) {
@@ -954,7 +954,7 @@ TEST(CellRows, RebuildFromLayoutReproducesTheStoreAndItsGrowth) {
 // store reserved at its build: a compaction then moves it to a larger allocation.
 TEST(CellRows, SpreadingOutGrowsTheStoreBeyondItsReserve) {
   std::mt19937_64 rng(77);
-  const Int3 nc(7, 5, 6);
+  const Int3 nc(7, 10, 12);  // 120 rows: about 4 particles each once spread out
   Model m = random_model(rng, nc, 500);
   for (auto& c : m.cell) c = Int3(2, 1, 1);
   CellRows cr;
@@ -983,7 +983,7 @@ TEST(CellRows, RefusesRowsBeyondSixteenBitOffsets) {
   for (const std::size_t n : {std::size_t{20000}, std::size_t{40000}}) {
     const std::vector<core::Int3> cells(n, core::Int3(1, 2, 3));
     CellRows rows;
-    if (n == 20000) {  // 20000 + 286 slack slots still fit
+    if (n == 20000) {  // 20000 + 143 slack slots still fit
       EXPECT_NO_THROW(rows.build(nc, cells, std::vector<HotSlot>(n)));
       EXPECT_EQ(rows.count(rows.row(core::Int3(1, 2, 3))), n);
     } else {
