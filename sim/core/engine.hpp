@@ -4,6 +4,7 @@
 /// event-driven (edmd::) and the soft-sphere (dem::) engines implement it; inside each engine the
 /// hot path is templated on the scene's physics terms.
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -43,9 +44,33 @@ struct RestartExtra {
 /// A span is valid only during the call. Names are unique within real and within integer.
 class RestartSink {
  public:
+  /// Appends the `per_row` values of row k of an array to `out` (real_rows, integer_rows).
+  template <typename T>
+  using RowFill = std::function<void(std::size_t k, std::vector<T>& out)>;
+
   virtual ~RestartSink() = default;
   virtual void real(const std::string& name, std::span<const double> values) = 0;
   virtual void integer(const std::string& name, std::span<const std::int64_t> values) = 0;
+  /// An array of `rows` rows of `per_row` values, made row by row by `fill`. A sink that writes
+  /// a file takes it in blocks of rows, so the whole array never sits in memory; this default
+  /// collects it and hands it to real() / integer().
+  virtual void real_rows(const std::string& name, std::size_t rows, std::size_t per_row,
+                         const RowFill<double>& fill) {
+    real(name, collect(rows, per_row, fill));
+  }
+  virtual void integer_rows(const std::string& name, std::size_t rows, std::size_t per_row,
+                            const RowFill<std::int64_t>& fill) {
+    integer(name, collect(rows, per_row, fill));
+  }
+
+ protected:
+  template <typename T>
+  static std::vector<T> collect(std::size_t rows, std::size_t per_row, const RowFill<T>& fill) {
+    std::vector<T> out;
+    out.reserve(rows * per_row);
+    for (std::size_t k = 0; k < rows; ++k) fill(k, out);
+    return out;
+  }
 };
 
 /// A sink that keeps copies of the arrays (tests, and hand-overs between engines in memory).

@@ -198,29 +198,22 @@ class EdmdEngine final : public core::Engine {
   /// counters, labels and the within-cell order of the cell store), so that restore() continues
   /// exactly where the run stood, at any sample, without re-predicting anything.
   void write_restart(core::RestartSink& sink) const override {
-    // One array at a time, each built and handed over before the next (the peak is the
-    // largest array, not all of them: a checkpoint writes each into the file as it comes).
+    // One array at a time (a checkpoint writes each into the file as it comes).
     {
       const core::RestartExtra rel = relabel_extra();
       for (const auto& [name, v] : rel.real) sink.real(name, v);
       for (const auto& [name, v] : rel.integer) sink.integer(name, v);
     }
-    std::vector<double> real;
-    std::vector<std::int64_t> integer;
+    // Each array goes to the sink row by row (one row per label), so a checkpoint file takes
+    // it in blocks and no whole array is built here.
     auto put_real = [&](const char* name, std::size_t per, auto&& fill) {
-      real.clear();
-      real.reserve(per * n_);
-      for (std::size_t k = 0; k < n_; ++k) fill(k, real);
-      sink.real(name, real);
+      sink.real_rows(name, n_, per, fill);
     };
     auto put_integer = [&](const char* name, std::size_t per, auto&& fill) {
-      integer.clear();
-      integer.reserve(per * n_);
-      for (std::size_t k = 0; k < n_; ++k) fill(k, integer);
-      sink.integer(name, integer);
+      sink.integer_rows(name, n_, per, fill);
     };
-    // The stored states in three parts (older checkpoints hold them as edmd.hot, 7 values per
-    // label): at most 3 values per label in one array at a time.
+    // The stored states in three arrays (older checkpoints hold them as edmd.hot, 7 values per
+    // label; restore_exact() reads both).
     put_real("edmd.hot_x", 3, [&](std::size_t k, std::vector<double>& out) {
       for (int d = 0; d < 3; ++d) out.push_back(rows_.at(k).x[d]);
     });
@@ -241,15 +234,13 @@ class EdmdEngine final : public core::Engine {
       put_real("edmd.spin", 3, [&](std::size_t k, std::vector<double>& out) {
         for (int d = 0; d < 3; ++d) out.push_back(spin_[k][d]);
       });
-    std::vector<double>().swap(real);
     put_integer("edmd.events", 3, [&](std::size_t k, std::vector<std::int64_t>& out) {
       out.push_back(events_[k].partner);
       out.push_back(events_[k].partner_count);
       out.push_back(events_[k].transit_kind);
     });
-    // The label table in four parts of at most 3 values per label (restore_exact() joins them;
-    // older checkpoints hold it whole, 11 values per label, as edmd.labels): the largest array
-    // built at once is the checkpoint's memory peak.
+    // The label table in four arrays (older checkpoints hold it whole, 11 values per label, as
+    // edmd.labels; restore_exact() reads both).
     put_integer("edmd.label_ids", 2, [&](std::size_t k, std::vector<std::int64_t>& out) {
       out.push_back(id_[k]);
       out.push_back(rows_.slot_of(k));

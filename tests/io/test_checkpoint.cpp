@@ -219,6 +219,51 @@ TEST(Checkpoint, ArraysStreamedFromASinkRoundTripAndDuplicatesAreRefused) {
   }
 }
 
+// Arrays given row by row (RestartSink::real_rows / integer_rows, which a checkpoint file takes
+// in blocks of 16384 rows) read back as the same flat arrays; more rows than one block, and an
+// empty one. A row of the wrong length is an error, and the previous file stays.
+TEST(Checkpoint, ArraysGivenRowByRowRoundTripInBlocks) {
+  const ScratchDir dir;
+  const std::string path = dir.file("ckpt.h5");
+  CheckpointData d = make_data(50, false, false);
+  d.extra = {};  // only the arrays below
+  const std::size_t rows = 40000;  // 2 full blocks and a partial one
+  std::vector<double> xs(3 * rows);
+  std::vector<std::int64_t> ks(2 * rows);
+  for (std::size_t k = 0; k < rows; ++k) {
+    for (std::size_t c = 0; c < 3; ++c) xs[3 * k + c] = 0.25 * static_cast<double>(k) + c;
+    for (std::size_t c = 0; c < 2; ++c) ks[2 * k + c] = 7 * static_cast<std::int64_t>(k) - c;
+  }
+  d.extra.real["rows_x"] = xs;
+  d.extra.real["rows_empty"] = {};
+  d.extra.integer["rows_k"] = ks;
+  const CheckpointSource src{
+      d.state,
+      [&](core::RestartSink& sink) {
+        sink.real_rows("rows_x", rows, 3, [&](std::size_t k, std::vector<double>& out) {
+          for (std::size_t c = 0; c < 3; ++c) out.push_back(xs[3 * k + c]);
+        });
+        sink.real_rows("rows_empty", 0, 3, [](std::size_t, std::vector<double>&) {});
+        sink.integer_rows("rows_k", rows, 2, [&](std::size_t k, std::vector<std::int64_t>& out) {
+          for (std::size_t c = 0; c < 2; ++c) out.push_back(ks[2 * k + c]);
+        });
+      },
+      d.counters, d.engine, d.scene_toml, d.code_version, d.rng_state, d.accumulators};
+  write_checkpoint(path, src);
+  expect_equal(d, read_checkpoint(path));
+
+  CheckpointSource bad = src;
+  bad.extra = [](core::RestartSink& sink) {
+    sink.real_rows("short", 10, 3, [](std::size_t k, std::vector<double>& out) {
+      out.push_back(1.0);
+      if (k != 4) out.push_back(2.0), out.push_back(3.0);
+    });
+  };
+  EXPECT_THROW(write_checkpoint(path, bad), std::logic_error);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  expect_equal(d, read_checkpoint(path));
+}
+
 /// Reads `path` expecting a CheckpointError that names the file and `field`.
 void expect_error(const std::string& path, const std::string& field) {
   try {
