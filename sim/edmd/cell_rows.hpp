@@ -68,7 +68,8 @@ class CellRows {
   /// how an exact restart reproduces a running engine.
   /// With `layout` (layout() of that store), the rows also get its slot ranges and reserve, so
   /// that the rebuilt store grows and compacts as the original would (slot indices included).
-  void build(const core::Int3& nc, const std::vector<core::Int3>& cells, std::vector<HotSlot> data,
+  template <class Cells = std::vector<core::Int3>>
+  void build(const core::Int3& nc, const Cells& cells, std::vector<HotSlot> data,
              const std::vector<std::int32_t>* sequence = nullptr,
              const std::vector<std::int64_t>* layout = nullptr) {
     build_from(
@@ -76,8 +77,9 @@ class CellRows {
   }
   /// The same with the hot data of particle id given by `hot_of(id)` (a HotSlot), so that the
   /// caller needs no array of them beside the store.
-  template <class HotOf>
-  void build_from(const core::Int3& nc, const std::vector<core::Int3>& cells, HotOf&& hot_of,
+  /// `cells` is any random-access container whose elements convert to core::Int3.
+  template <class Cells, class HotOf>
+  void build_from(const core::Int3& nc, const Cells& cells, HotOf&& hot_of,
                   const std::vector<std::int32_t>* sequence = nullptr,
                   const std::vector<std::int64_t>* layout = nullptr) {
     nc_ = nc;

@@ -60,6 +60,22 @@ struct WallGrid {
 /// within one pending event of the particle, which no run comes near.
 constexpr std::uint32_t kCountMask = (std::uint32_t{1} << 24) - 1;
 
+/// The cell of a particle in 6 bytes (per-axis indices below 2^15; setup_grid() checks),
+/// read as an Int3.
+struct CellIndex {
+  std::int16_t c[3] = {0, 0, 0};
+  CellIndex() = default;
+  CellIndex(const Int3& v)  // NOLINT(google-explicit-constructor): a cell is an Int3
+      : c{static_cast<std::int16_t>(v[0]), static_cast<std::int16_t>(v[1]),
+          static_cast<std::int16_t>(v[2])} {}
+  operator Int3() const { return Int3(c[0], c[1], c[2]); }  // NOLINT(google-explicit-constructor)
+  [[nodiscard]] std::int32_t operator[](int d) const { return c[d]; }
+  void set(int d, std::int32_t v) { c[d] = static_cast<std::int16_t>(v); }
+};
+static_assert(sizeof(CellIndex) == 6);
+/// Most cells per axis that CellIndex holds.
+constexpr std::int32_t kMaxCellsPerAxis = 32767;
+
 /// The pending event of one particle (24 bytes: the counter and the transit kind share a word).
 struct PendingEvent {
   double t_coll = kNever;
@@ -342,7 +358,7 @@ class EdmdEngine final : public core::Engine {
 
   [[nodiscard]] std::size_t memory_bytes() const override {
     return rows_.memory_bytes() + events_.capacity() * sizeof(PendingEvent) +
-           queue_.memory_bytes() + cell_.capacity() * sizeof(Int3) +
+           queue_.memory_bytes() + cell_.capacity() * sizeof(CellIndex) +
            strip_.capacity() * sizeof(std::int32_t) + ncoll_.capacity() * sizeof(std::uint32_t) +
            t_last_coll_.capacity() * sizeof(double) + rapid_.capacity() * sizeof(std::int32_t) +
            id_.capacity() * sizeof(std::int32_t) +
@@ -513,7 +529,7 @@ class EdmdEngine final : public core::Engine {
       for (int d = 0; d < 3; ++d) {
         if (p[2 + d] < 0 || p[2 + d] >= nc_[d])
           fail("put label " + std::to_string(k) + " in a cell outside the grid");
-        cell_[k][d] = static_cast<std::int32_t>(p[2 + d]);
+        cell_[k].set(d, static_cast<std::int32_t>(p[2 + d]));
         if (p[5 + d] != sync_.image[static_cast<std::size_t>(p[0])][d])
           fail("do not reproduce the image of particle " + std::to_string(p[0]) +
                " (the state and the engine data of the checkpoint disagree)");
@@ -679,6 +695,10 @@ class EdmdEngine final : public core::Engine {
       nc_[2] = std::min(nc_[2], static_cast<std::int32_t>(std::floor(L[2] / reach * (1.0 - 1e-12))));
     }
     for (int d = 0; d < 3; ++d) {
+      if (nc_[d] > kMaxCellsPerAxis)
+        throw core::SimulationError("box edge " + std::to_string(d) + " needs " +
+                                    std::to_string(nc_[d]) + " cells, more than the " +
+                                    std::to_string(kMaxCellsPerAxis) + " the engine indexes");
       if (nc_[d] < 4) {
         std::ostringstream m;
         m << "box edge " << d << " is " << L[d]
@@ -1523,7 +1543,7 @@ class EdmdEngine final : public core::Engine {
   Vec3 cw_ = Vec3::Ones();
   // Everything below is indexed by particle id, except the hot data in rows_ (by slot).
   CellRows rows_;
-  std::vector<Int3> cell_;
+  std::vector<CellIndex> cell_;
   std::vector<std::int32_t> strip_;
   std::vector<std::uint32_t> ncoll_;  ///< collision counters (invalidate partners' predictions)
   std::vector<Vec3> spin_;
