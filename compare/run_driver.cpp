@@ -278,14 +278,15 @@ std::size_t estimate_run_memory(const core::Scene& scene) {
   if (scene.engine == core::EngineKind::kEdmd) {
     const core::Int3 nc = edmd::grid_cells(L, static_cast<std::size_t>(scene.particles.count));
     for (int d = 0; d < 3; ++d) cells[d] = std::max(1.0, static_cast<double>(nc[d]));
-    // Measured peaks of whole runs (benchmarks/README.md): 505-660 resident B/particle at
-    // N = 1e5-1e6, in the FCC melt stage, whose cell store holds up to 4 slots of 64 B per
-    // particle beside the initial state and the engine's other arrays; checkpoints and frames
-    // go to disk without copies. 800 B/particle leaves a margin. Cell store: one row per (y, z)
-    // cell and chunk of 32 x cells, at least 8 slots of 64 B each plus 16-bit starts.
+    // Measured peak of a whole run (benchmarks/README.md): 287 resident B/particle at N = 1e6
+    // for smooth spheres (code and libraries included); rough spheres keep 48 B/particle more
+    // (spins), and checkpoints and frames go to disk in blocks. 500 B/particle leaves a
+    // margin. Cell store: one row per (y, z) cell and chunk of 32 x cells, at least 2 slots of
+    // 64 B each (and a tenth more in reserve) plus 16-bit starts and the row's base and size.
     const double rows = cells[1] * cells[2] * std::ceil(cells[0] / 32.0);
-    const double cell_store = rows * (8.0 * 64.0 + 2.0 * 33.0) + 4.0 * 3.0 * (cells[0] + 1.0);
-    bytes = n * 800.0 + 2.0 * cell_store;
+    const double cell_store =
+        rows * (2.2 * 64.0 + 2.0 * 33.0 + 12.0) + 4.0 * 3.0 * (cells[0] + 1.0);
+    bytes = n * 500.0 + 2.0 * cell_store;
   } else {
     // DEM: state and integrator buffers (up to 9 copies of the 9N state for Dormand-Prince),
     // neighbour lists with contact history (about 20 partners of 40 B), the cell grid.
