@@ -4,7 +4,7 @@
 ///
 /// The cell grid has nc[0] x nc[1] x nc[2] cells. A "row" is a line of up to kMaxRowCells
 /// consecutive x cells with the same (y, z) cell (long lines are cut into equal chunks). Each row
-/// owns `capacity()` consecutive slots, and inside a row the particles are kept grouped by x
+/// owns `capacity(r)` consecutive slots, and inside a row the particles are kept grouped by x
 /// cell: local cell l occupies the slots [begin(r, l), begin(r, l + 1)). So the 3 x-adjacent
 /// cells that a collision prediction scans in one row are one contiguous run of slots (two or
 /// three runs where the line wraps or a chunk ends), which is what makes the scan cache-friendly
@@ -172,7 +172,7 @@ class CellRows {
     return slots_[static_cast<std::size_t>(slot_[id])];
   }
   [[nodiscard]] std::int32_t slot_of(std::size_t id) const { return slot_[id]; }
-  /// The ids in slot order (row by row, cell by cell), for build(..., &sequence, capacity()).
+  /// The ids in slot order (row by row, cell by cell), for build(..., &sequence, &layout()).
   [[nodiscard]] std::vector<std::int32_t> slot_order() const {
     std::vector<std::int32_t> ids(slot_.size());
     std::iota(ids.begin(), ids.end(), 0);
@@ -186,7 +186,7 @@ class CellRows {
   [[nodiscard]] std::vector<std::int64_t> layout() const {
     std::vector<std::int64_t> out;
     out.reserve(2 + 2 * cap_.size());
-    out.push_back(static_cast<std::int64_t>(slots_.capacity()));
+    out.push_back(static_cast<std::int64_t>(limit_));
     out.push_back(static_cast<std::int64_t>(slots_.size()));
     for (std::size_t r = 0; r < cap_.size(); ++r) {
       out.push_back(static_cast<std::int64_t>(base_[r]));
@@ -313,7 +313,8 @@ class CellRows {
       cap_[r] = static_cast<std::int32_t>(cap);
       total += cap;
     }
-    slots_.reserve(total + total / 10 + 64);
+    limit_ = total + total / 10 + 64;
+    slots_.reserve(limit_);
     slots_.assign(total, HotSlot{});
   }
 
@@ -343,7 +344,8 @@ class CellRows {
     std::sort(ranges.begin(), ranges.end());
     for (std::size_t r = 1; r < rows; ++r)
       if (ranges[r].first < ranges[r - 1].second) bad("has overlapping rows");
-    slots_.reserve(static_cast<std::size_t>(reserve));
+    limit_ = static_cast<std::size_t>(reserve);
+    slots_.reserve(limit_);
     slots_.assign(static_cast<std::size_t>(size), HotSlot{});
   }
 
@@ -356,7 +358,7 @@ class CellRows {
         static_cast<std::size_t>(cap_[r]) + static_cast<std::size_t>(cap_[r]) / 2 + 4;
     check_capacity(cap);
     const std::size_t to = slots_.size();
-    if (to + cap <= slots_.capacity()) {
+    if (to + cap <= limit_) {
       slots_.resize(to + cap);  // within the reserve: no reallocation
       for (std::size_t k = 0; k < count(r); ++k) move(base_[r] + k, to + k);
       base_[r] = to;
@@ -382,9 +384,10 @@ class CellRows {
       check_capacity(cap[r]);
       total += cap[r];
     }
-    if (total > slots_.capacity()) {  // a larger store: lay it out anew in a new allocation
+    if (total > limit_) {  // a larger store: lay it out anew in a new allocation
       std::vector<HotSlot> next;
-      next.reserve(total + total / 10 + 64);
+      limit_ = total + total / 10 + 64;
+      next.reserve(limit_);
       next.resize(total);
       std::size_t at = 0;
       for (std::size_t r = 0; r < rows; ++r) {
@@ -442,6 +445,7 @@ class CellRows {
   std::size_t stride_ = 1;
   std::vector<std::size_t> base_;  ///< per row: its first slot
   std::vector<std::int32_t> cap_;  ///< per row: its slots
+  std::size_t limit_ = 0;  ///< slots the store may use without a new allocation (the reserve)
   std::int64_t layout_changes_ = 0;
   std::int64_t compactions_ = 0;
   std::vector<HotSlot> slots_;
