@@ -36,17 +36,23 @@ core::Scene restart_scene(double strain) {
   return s;
 }
 
-TEST(Restart, ResumedRunContinuesBitForBit) {
-  const fs::path dir = fs::temp_directory_path() / "granular_restart_test";
+/// Runs restart_scene() into `dir` (emptied first): a, 4 strain units straight (checkpoint and
+/// re-synchronisation at strain 2); b, stopped at strain 2. Returns the (quiet) options.
+compare::RunOptions run_straight_and_stopped(const fs::path& dir) {
   fs::remove_all(dir);
   compare::RunOptions opt;
   opt.quiet = true;
-  // A: 4 strain units straight (checkpoint + re-synchronisation at strain 2).
   opt.out_dir = (dir / "a").string();
   compare::run_scene(restart_scene(4.0), opt);
-  // B: stop at strain 2; C: resume B to strain 4.
   opt.out_dir = (dir / "b").string();
   compare::run_scene(restart_scene(2.0), opt);
+  return opt;
+}
+
+TEST(Restart, ResumedRunContinuesBitForBit) {
+  const fs::path dir = fs::temp_directory_path() / "granular_restart_test";
+  compare::RunOptions opt = run_straight_and_stopped(dir);
+  // C: resume B to strain 4.
   opt.out_dir = (dir / "c").string();
   opt.resume_from = (dir / "b" / "checkpoint.h5").string();
   compare::run_scene(restart_scene(4.0), opt);
@@ -122,9 +128,10 @@ class RaiseAt final : public core::Observer {
   std::int64_t at_sample_, samples_ = 0;
 };
 
-/// The final checkpoints of two runs hold the same state, engine data and accumulators, bit for
-/// bit (wall times aside).
-void expect_same_final_checkpoint(const fs::path& a_dir, const fs::path& b_dir) {
+/// The final checkpoints of two runs hold the same state, counters and accumulators, bit for
+/// bit (wall times aside); with `engine_data` also the same engine data.
+void expect_same_final_checkpoint(const fs::path& a_dir, const fs::path& b_dir,
+                                  bool engine_data = true) {
   const io::CheckpointData a = io::read_checkpoint((a_dir / "checkpoint.h5").string());
   const io::CheckpointData b = io::read_checkpoint((b_dir / "checkpoint.h5").string());
   ASSERT_EQ(a.state.size(), b.state.size());
@@ -139,8 +146,10 @@ void expect_same_final_checkpoint(const fs::path& a_dir, const fs::path& b_dir) 
   }
   EXPECT_EQ(a.counters.events, b.counters.events);
   EXPECT_EQ(a.counters.collisions, b.counters.collisions);
-  EXPECT_EQ(a.extra.real, b.extra.real);
-  EXPECT_EQ(a.extra.integer, b.extra.integer);
+  if (engine_data) {
+    EXPECT_EQ(a.extra.real, b.extra.real);
+    EXPECT_EQ(a.extra.integer, b.extra.integer);
+  }
   for (const auto& [k, v] : a.accumulators) {
     if (k == "driver.segments" || k.find("wall_time") != std::string::npos) continue;
     ASSERT_TRUE(b.accumulators.count(k)) << k;
@@ -411,21 +420,13 @@ TEST(Memory, RefusesASceneThatCannotFit) {
   EXPECT_GT(compare::estimate_run_memory(small), engine->memory_bytes());
 }
 
-/// A checkpoint whose state or accumulators are invalid is refused on --resume, with a message
-/// naming what is wrong (each case used to resume with exit 0).
 // A checkpoint in the older layout (the stored states and the label table whole, as edmd.hot
 // and edmd.labels, and no cell layout edmd.rows) resumes the same trajectory: the parts are
 // joined, and a fresh cell layout keeps the order inside the rows, which is all the trajectory
 // depends on.
 TEST(Restart, AnOlderCheckpointLayoutResumesTheSameTrajectory) {
   const fs::path dir = fs::temp_directory_path() / "granular_restart_old_layout";
-  fs::remove_all(dir);
-  compare::RunOptions opt;
-  opt.quiet = true;
-  opt.out_dir = (dir / "a").string();
-  compare::run_scene(restart_scene(4.0), opt);
-  opt.out_dir = (dir / "b").string();
-  compare::run_scene(restart_scene(2.0), opt);
+  compare::RunOptions opt = run_straight_and_stopped(dir);
   io::CheckpointData ck = io::read_checkpoint((dir / "b" / "checkpoint.h5").string());
   auto& in = ck.extra.integer;
   ASSERT_EQ(in.count("edmd.rows"), 1u);
@@ -460,18 +461,13 @@ TEST(Restart, AnOlderCheckpointLayoutResumesTheSameTrajectory) {
   opt.out_dir = (dir / "c").string();
   opt.resume_from = (dir / "old" / "checkpoint.h5").string();
   compare::run_scene(restart_scene(4.0), opt);
-  const io::CheckpointData a = io::read_checkpoint((dir / "a" / "checkpoint.h5").string());
-  const io::CheckpointData c = io::read_checkpoint((dir / "c" / "checkpoint.h5").string());
-  ASSERT_EQ(a.state.size(), c.state.size());
-  EXPECT_EQ(a.state.time, c.state.time);
-  for (std::size_t i = 0; i < a.state.size(); ++i) {
-    ASSERT_EQ(a.state.x[i], c.state.x[i]) << "particle " << i;
-    ASSERT_EQ(a.state.v[i], c.state.v[i]) << "particle " << i;
-  }
-  EXPECT_EQ(a.counters.collisions, c.counters.collisions);
+  // The engine data may differ: the fresh cell layout gives other slot indices.
+  expect_same_final_checkpoint(dir / "a", dir / "c", /*engine_data=*/false);
   fs::remove_all(dir);
 }
 
+/// A checkpoint whose state or accumulators are invalid is refused on --resume, with a message
+/// naming what is wrong (each case used to resume with exit 0).
 TEST(Resume, RefusesInvalidCheckpointContents) {
   const fs::path dir = fs::temp_directory_path() / "granular_resume_invalid";
   fs::remove_all(dir);
