@@ -8,7 +8,6 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -102,41 +101,42 @@ class GroupSink final : public core::RestartSink {
   void put_rows(const std::string& name, std::size_t rows, std::size_t per_row,
                 const RowFill<T>& fill) {
     constexpr std::size_t kBlockRows = 16384;
-    check_name(kind_, name);
-    if (std::find(names_.begin(), names_.end(), name) != names_.end())
-      throw std::invalid_argument("checkpoint " + kind_ + ": array '" + name + "' given twice");
     const std::size_t total = rows * per_row;
     if (total == 0) {
-      put_dataset(g_, name, std::span<const T>());
-    } else {
-      h5::DatasetOptions o = checked();
-      o.extendible = true;
-      o.chunk = {static_cast<std::uint64_t>(std::min(total, kBlockRows * per_row))};
-      constexpr h5::DType kType =
-          std::is_same_v<T, double> ? h5::DType::kFloat64 : h5::DType::kInt64;
-      h5::Dataset d = g_.create_dataset(name, kType, {0}, o);
-      std::vector<T> block;
-      block.reserve(std::min(rows, kBlockRows) * per_row);
-      for (std::size_t k0 = 0; k0 < rows; k0 += kBlockRows) {
-        const std::size_t k1 = std::min(rows, k0 + kBlockRows);
-        block.clear();
-        for (std::size_t k = k0; k < k1; ++k) fill(k, block);
-        if (block.size() != (k1 - k0) * per_row)
-          throw std::logic_error("checkpoint " + kind_ + ": array '" + name + "' rows are not " +
-                                 std::to_string(per_row) + " values long");
-        d.append(std::span<const T>(block));
-      }
-      d.close();
+      put(name, std::span<const T>());
+      return;
     }
+    claim(name);
+    h5::DatasetOptions o = checked();
+    o.extendible = true;
+    o.chunk = {static_cast<std::uint64_t>(std::min(total, kBlockRows * per_row))};
+    h5::Dataset d = g_.create_dataset(name, h5::dtype_of<T>(), {0}, o);
+    std::vector<T> block;
+    block.reserve(std::min(rows, kBlockRows) * per_row);
+    for (std::size_t k0 = 0; k0 < rows; k0 += kBlockRows) {
+      const std::size_t k1 = std::min(rows, k0 + kBlockRows);
+      block.clear();
+      for (std::size_t k = k0; k < k1; ++k) fill(k, block);
+      if (block.size() != (k1 - k0) * per_row)
+        throw std::logic_error("checkpoint " + kind_ + ": array '" + name + "' rows are not " +
+                               std::to_string(per_row) + " values long");
+      d.append(std::span<const T>(block));
+    }
+    d.close();
     names_.push_back(name);
     lengths_.push_back(static_cast<std::int64_t>(total));
   }
 
-  template <typename T>
-  void put(const std::string& name, std::span<const T> values) {
+  /// Checks a new array's name (valid, not given before).
+  void claim(const std::string& name) const {
     check_name(kind_, name);
     if (std::find(names_.begin(), names_.end(), name) != names_.end())
       throw std::invalid_argument("checkpoint " + kind_ + ": array '" + name + "' given twice");
+  }
+
+  template <typename T>
+  void put(const std::string& name, std::span<const T> values) {
+    claim(name);
     put_dataset(g_, name, values);
     names_.push_back(name);
     lengths_.push_back(static_cast<std::int64_t>(values.size()));

@@ -287,19 +287,6 @@ hid_t native_type() {
   }
 }
 
-template <typename T>
-constexpr DType dtype_of() {
-  if constexpr (std::is_same_v<T, double>) {
-    return DType::kFloat64;
-  } else if constexpr (std::is_same_v<T, std::int64_t>) {
-    return DType::kInt64;
-  } else if constexpr (std::is_same_v<T, std::int32_t>) {
-    return DType::kInt32;
-  } else {
-    static_assert(std::is_same_v<T, std::uint8_t>, "unsupported element type");
-    return DType::kUInt8;
-  }
-}
 
 hid_t file_type(DType t) {
   switch (t) {

@@ -29,6 +29,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace granular::io::h5 {
@@ -54,6 +55,21 @@ class Hdf5CorruptionError : public Hdf5Error {
 /// Element types supported for datasets. The file type is the little-endian IEEE / two's
 /// complement type of the same width, so values round-trip bit for bit.
 enum class DType { kFloat64, kInt64, kInt32, kUInt8 };
+
+/// The DType of element type T (double, int64, int32, uint8).
+template <typename T>
+constexpr DType dtype_of() {
+  if constexpr (std::is_same_v<T, double>) {
+    return DType::kFloat64;
+  } else if constexpr (std::is_same_v<T, std::int64_t>) {
+    return DType::kInt64;
+  } else if constexpr (std::is_same_v<T, std::int32_t>) {
+    return DType::kInt32;
+  } else {
+    static_assert(std::is_same_v<T, std::uint8_t>, "unsupported element type");
+    return DType::kUInt8;
+  }
+}
 
 /// Owning, move-only wrapper of one HDF5 identifier. Closes it (H5Fclose, H5Gclose, ...) on
 /// destruction.
