@@ -117,7 +117,7 @@ class CellRows {
     if (layout != nullptr) {
       adopt_layout(*layout, count);
     } else {
-      lay_out(count, rows);
+      lay_out(count);
     }
     start_.assign(rows * stride_, 0);
     slot_.assign(n, -1);
@@ -300,18 +300,25 @@ class CellRows {
   }
 
   /// Sets base_ and cap_ for rows of populations `count` (each row count + slack) and
-  /// allocates the slots, with a reserve of about a tenth for rows that outgrow their
-  /// capacity (grow()).
-  void lay_out(const std::vector<std::size_t>& count, std::size_t rows) {
-    base_.assign(rows, 0);
-    cap_.assign(rows, 0);
+  /// allocates the slots (allocate()).
+  void lay_out(const std::vector<std::size_t>& count) {
+    std::vector<std::size_t> caps(count.size());
+    for (std::size_t r = 0; r < count.size(); ++r) caps[r] = count[r] + slack(count[r]);
+    allocate(caps);
+  }
+
+  /// Gives the rows the capacities `caps`, one after another from slot 0, and allocates the
+  /// slots (none in use) with a reserve of about a tenth for rows that outgrow their capacity
+  /// (grow()).
+  void allocate(const std::vector<std::size_t>& caps) {
+    base_.assign(caps.size(), 0);
+    cap_.assign(caps.size(), 0);
     std::size_t total = 0;
-    for (std::size_t r = 0; r < rows; ++r) {
-      const std::size_t cap = count[r] + slack(count[r]);
-      check_capacity(cap);
+    for (std::size_t r = 0; r < caps.size(); ++r) {
+      check_capacity(caps[r]);
       base_[r] = total;
-      cap_[r] = static_cast<std::int32_t>(cap);
-      total += cap;
+      cap_[r] = static_cast<std::int32_t>(caps[r]);
+      total += caps[r];
     }
     limit_ = total + total / 10 + 64;
     slots_.reserve(limit_);
@@ -385,22 +392,12 @@ class CellRows {
       total += cap[r];
     }
     if (total > limit_) {  // a larger store: lay it out anew in a new allocation
-      std::vector<HotSlot> next;
-      limit_ = total + total / 10 + 64;
-      next.reserve(limit_);
-      next.resize(total);
-      std::size_t at = 0;
-      for (std::size_t r = 0; r < rows; ++r) {
-        for (std::size_t k = 0; k < count(r); ++k) next[at + k] = slots_[base_[r] + k];
-        base_[r] = at;
-        cap_[r] = static_cast<std::int32_t>(cap[r]);
-        at += cap[r];
-      }
-      slots_ = std::move(next);
+      std::vector<HotSlot> old;
+      old.swap(slots_);
+      const std::vector<std::size_t> old_base = base_;
+      allocate(cap);
       for (std::size_t r = 0; r < rows; ++r)
-        for (std::size_t k = 0; k < count(r); ++k)
-          slot_[static_cast<std::size_t>(slots_[base_[r] + k].id)] =
-              static_cast<std::int32_t>(base_[r] + k);
+        for (std::size_t k = 0; k < count(r); ++k) place(base_[r] + k, old[old_base[r] + k]);
       return;
     }
     std::vector<std::size_t> order(rows);
