@@ -18,13 +18,12 @@
 /// the store holds about 1.3 slots per particle for rows of 20 (phi = 0.4), and a reserve of a
 /// tenth, however unevenly the rows are filled (an FCC lattice fills some rows three times as
 /// much as others; with the fullest row's capacity for all rows that took 3.8 slots per
-/// particle). A row that runs out of slots moves
-/// to the end of the store with half as many slots again; when the store's reserve for such
-/// moves is used up, all rows are laid out afresh (compact()). All operations are
-/// deterministic, and neither a move nor a compaction changes the order inside a row, so the
-/// order of the candidates that a prediction scans, and hence the trajectory, does not depend
-/// on the capacities: a restart rebuilt with the same order inside every row (build() with
-/// `sequence`) continues the same trajectory.
+/// particle). A row that runs out of slots moves to the end of the store with half as many
+/// slots again; when the store's reserve for such moves is used up, all rows are laid out
+/// afresh (compact()). All operations are deterministic, and neither a move nor a compaction
+/// changes the order inside a row, so the order of the candidates that a prediction scans, and
+/// hence the trajectory, does not depend on the capacities: a restart rebuilt with the same
+/// order inside every row (build() with `sequence`) continues the same trajectory.
 ///
 /// Each slot is one 64-byte record (array of structures): runs are short (about 2.5 particles
 /// per 3 cells at phi = 0.4), so one cache line per candidate beats seven column streams.
@@ -164,7 +163,6 @@ class CellRows {
   }
   /// Slots of row r ([base(r), base(r) + capacity(r)) belong to it alone).
   [[nodiscard]] std::size_t capacity(std::size_t r) const { return cap_[r]; }
-  [[nodiscard]] std::size_t rows() const { return cap_.size(); }
 
   [[nodiscard]] const HotSlot* data() const { return slots_.data(); }
   [[nodiscard]] HotSlot& at(std::size_t id) { return slots_[static_cast<std::size_t>(slot_[id])]; }

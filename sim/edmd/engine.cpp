@@ -112,13 +112,7 @@ template <class Rest, bool kRough>
 class EdmdEngine final : public core::Engine {
  public:
   EdmdEngine(const Physics& phys, Rest rest, const core::ParticleState& s)
-      : phys_(phys),
-        rest_(rest),
-        bounded_(!phys.walls.empty()),
-        gravity_(!phys.walls.empty() && phys.gravity.squaredNorm() > 0.0),
-        g_(gravity_ ? phys.gravity : Vec3::Zero()) {
-    restore(s, {});
-  }
+      : EdmdEngine(phys, rest, core::ParticleState(s)) {}
   /// The same from a state that the engine keeps as its synchronised state (no copy of it);
   /// take_state() gives it back.
   EdmdEngine(const Physics& phys, Rest rest, core::ParticleState&& s)
@@ -577,12 +571,13 @@ class EdmdEngine final : public core::Engine {
     queue_.resize(n_);
     for (std::size_t k = 0; k < n_; ++k)
       queue_.update(k, std::min(events_[k].t_coll, events_[k].t_transit));
-    // The state the run reported must follow from the internal state, bit for bit.
+    // The state the run reported must follow from the internal state, bit for bit (its images
+    // and Lees-Edwards shifts were checked against the labels above: state() keeps them).
     const core::ParticleState given = sync_;
     const core::ParticleState& mine = state();
     for (std::size_t i = 0; i < n_; ++i)
-      if (mine.x[i] != given.x[i] || mine.v[i] != given.v[i] || mine.image[i] != given.image[i] ||
-          mine.le_shift_x[i] != given.le_shift_x[i] || (kRough && mine.omega[i] != given.omega[i]))
+      if (mine.x[i] != given.x[i] || mine.v[i] != given.v[i] ||
+          (kRough && mine.omega[i] != given.omega[i]))
         fail("do not reproduce the state of particle " + std::to_string(i) +
              " (the state and the engine data of the checkpoint disagree)");
   }
