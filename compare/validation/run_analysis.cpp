@@ -122,6 +122,7 @@ class WallSignalObserver : public core::Observer {
  public:
   WallSignalObserver(double bin, double area) : stress_(bin, area, 0.0) {}
   void on_collision(const core::CollisionRecord& c) override { stress_.on_collision(c); }
+  void on_wall_impulse(const core::WallImpulse& w) override { stress_.on_wall_impulse(w); }
   void on_sample(const core::Sample& s) override { stress_.close_bins_until(s.state.time); }
   void on_finish(const core::Sample& s) override {
     stress_.close_bins_until(s.state.time);

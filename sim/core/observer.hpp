@@ -26,6 +26,16 @@ struct CollisionRecord {
   Vec3 wall_velocity = Vec3::Zero();  ///< that wall's velocity (energy loss is in its frame)
 };
 
+/// The momentum that lasting grain contacts deliver to a wall over one DEM step (the event-driven
+/// engine reports wall collisions as CollisionRecords instead). Reduced units.
+struct WallImpulse {
+  double t = 0.0;                     ///< end of the step
+  int wall = 0;                       ///< 0 bottom, 1 top
+  Vec3 impulse = Vec3::Zero();        ///< contact force on the wall times the step
+  Vec3 wall_velocity = Vec3::Zero();  ///< that wall's velocity
+  std::int64_t new_contacts = 0;      ///< grain contacts with that wall that began in the step
+};
+
 /// What the engine passes at each sample: a synchronised state plus run counters.
 struct Sample {
   const ParticleState& state;
@@ -39,6 +49,8 @@ class Observer {
   virtual ~Observer() = default;
   /// Called for each collision (EDMD only). Keep it cheap: it is on the hot path.
   virtual void on_collision(const CollisionRecord& /*c*/) {}
+  /// Called once per wall after each DEM step between walls.
+  virtual void on_wall_impulse(const WallImpulse& /*w*/) {}
   /// Called at the scene's sample interval with a synchronised state.
   virtual void on_sample(const Sample& /*s*/) {}
   /// Called once at the end (or on SIGINT) with the final state.

@@ -50,8 +50,6 @@ namespace {
 void validate_walls(const Scene& s, const Walls& w) {
   namespace L = limits;
   const double sigma = s.particles.diameter;
-  require(s.engine == EngineKind::kEdmd, "boundary.type", 0.0,
-          "\"walls\" is available for engine = \"edmd\"; the DEM engine has no walls yet");
   validate_wall_motion(w, sigma);
   // sigma_w <= sigma: the contact distance (sigma + sigma_w)/2 then fits the engine's cells.
   require_range(w.diameter / sigma, 0.1, 1.0, "boundary.wall_diameter", "sigma",

@@ -4,6 +4,7 @@ add_library(granular_dem STATIC
   dopri5.cpp
   binary_collision.cpp
   neighbour_list.cpp
+  wall_list.cpp
   initial_state.cpp
   make_engine.cpp
   clusters.cpp

@@ -34,7 +34,10 @@ class DemEngine : public core::Engine {
   [[nodiscard]] virtual double time_step() const = 0;
   /// Pairs (i < j) in contact (overlapping) at time().
   [[nodiscard]] virtual std::vector<std::pair<std::int32_t, std::int32_t>> contacts() const = 0;
-  /// Elastic energy stored in the normal contacts (reduced), for energy checks.
+  /// Grain contacts with wall particles and backstops at time() (0 without walls).
+  [[nodiscard]] virtual std::int64_t wall_contact_count() const = 0;
+  /// Elastic energy stored in the normal contacts, wall contacts included (reduced), for
+  /// energy checks.
   [[nodiscard]] virtual double elastic_energy() const = 0;
   /// Number of neighbour-list builds so far.
   [[nodiscard]] virtual std::int64_t list_builds() const = 0;

@@ -20,6 +20,7 @@
 #include "sim/dem/model_params.hpp"
 #include "sim/dem/neighbour_list.hpp"
 #include "sim/dem/thread_team.hpp"
+#include "sim/dem/wall_list.hpp"
 
 namespace granular::dem {
 
@@ -34,6 +35,8 @@ struct EngineSettings {
   int threads = 1;
   double v_char = 1.0;         ///< characteristic impact speed used for dt (message)
   double time_unit = 1.0;      ///< seconds per reduced time unit (messages)
+  std::vector<core::Wall> walls;        ///< between walls: bottom and top (else empty)
+  core::Vec3 gravity = core::Vec3::Zero();  ///< reduced acceleration g t_u^2 / sigma
 };
 
 /// The listed pairs of one thread's rows that were closer than 1 + margin when it was built
@@ -55,6 +58,13 @@ struct ForceStats {
   std::int64_t new_contacts = 0;
   std::int64_t changed = 0;  // history changes (post-step pass)
   core::Mat3 virial = core::Mat3::Zero();
+  // Between walls: the grains' contact force on each wall, the wall contacts that began, and
+  // the deepest grain-wall overlap (wall-list entry).
+  std::array<core::Vec3, 2> wall_force{core::Vec3::Zero(), core::Vec3::Zero()};
+  std::array<std::int64_t, 2> wall_new{0, 0};
+  double max_wall_overlap = 0.0;
+  std::int64_t worst_wall = -1;
+  [[nodiscard]] double deepest() const { return std::max(max_overlap, max_wall_overlap); }
 };
 
 template <class Model>
@@ -64,10 +74,13 @@ class Engine final : public DemEngine {
   static constexpr bool kSpring = Model::kHasSpring;
   static constexpr bool kSpin = Model::kNeedsSpin;
 
-  Engine(const Model& model, const ReducedLaws& laws, const EngineSettings& settings,
-         const core::ParticleState& state)
-      : model_(model), laws_(laws), set_(settings),
-        team_(std::make_unique<ThreadTeam>(settings.threads)) {
+  /// `site_model` and `plane_model` are the pair law against a wall particle and against a
+  /// backstop (make_engine.cpp: the wall's infinite mass and contact geometry); unused
+  /// without walls.
+  Engine(const Model& model, const Model& site_model, const Model& plane_model,
+         const ReducedLaws& laws, const EngineSettings& settings, const core::ParticleState& state)
+      : model_(model), site_model_(site_model), plane_model_(plane_model), laws_(laws),
+        set_(settings), team_(std::make_unique<ThreadTeam>(settings.threads)) {
     load_state(state);
   }
 
@@ -90,6 +103,8 @@ class Engine final : public DemEngine {
     for (const auto& l : shortlists_)
       b += sizeof(std::int64_t) * (l.offsets.capacity() + l.pairs.capacity());
     b += sizeof(double) * x_short_ref_.capacity();
+    b += sizeof(std::int64_t) * wlist_.offsets.capacity() +
+         (sizeof(std::int32_t) + 2) * wlist_.code.capacity() + sizeof(double) * wdamp_.capacity();
     return b;
   }
 
@@ -126,12 +141,15 @@ class Engine final : public DemEngine {
     const std::size_t n = n_;
     auto& s = state_;
     s.time = time_;
+    s.box = box0_;  // between walls: the apparent shear rate, the flow offset, the wall shifts
     s.box.length = core::Vec3(box_.length[0], box_.length[1], box_.length[2]);
-    s.box.shear_rate = box_.shear_rate;
     const double off = offset_at(time_);
-    double wrapped = std::fmod(off, box_.length[0]);
-    if (wrapped < 0.0) wrapped += box_.length[0];
-    s.box.le_offset = wrapped;
+    if (!bounded_) {
+      s.box.shear_rate = box_.shear_rate;
+      double wrapped = std::fmod(off, box_.length[0]);
+      if (wrapped < 0.0) wrapped += box_.length[0];
+      s.box.le_offset = wrapped;
+    }
     s.x.resize(n);
     s.v.resize(n);
     s.omega.resize(n);
@@ -145,7 +163,7 @@ class Engine final : public DemEngine {
       core::Vec3 v(y[3 * n + i], y[4 * n + i], y[5 * n + i]);
       core::Int3 im = image_[i];
       double shift = le_shift_[i];
-      const double kz = std::floor((x[2] + 0.5 * lz) / lz);
+      const double kz = bounded_ ? 0.0 : std::floor((x[2] + 0.5 * lz) / lz);
       if (kz != 0.0) {
         x[2] -= kz * lz;
         x[0] -= kz * off;
@@ -170,7 +188,8 @@ class Engine final : public DemEngine {
 
   [[nodiscard]] core::Mat3 contact_virial() const override {
     auto* self = const_cast<Engine*>(this);  // scratch buffers only; the state is not changed
-    std::vector<double> f(3 * n_), tq(3 * n_), dxi(kSpring ? 3 * list_.pairs() : 0);
+    std::vector<double> f(3 * n_), tq(3 * n_),
+        dxi(kSpring ? 3 * (list_.pairs() + wlist_.entries()) : 0);
     const ForceStats st = self->template compute<contact::SpringMode::kRate, true>(
         y_.data(), time_, f.data(), tq.data(), dxi.data(), 0.0);
     return st.virial;
@@ -197,6 +216,12 @@ class Engine final : public DemEngine {
     return out;
   }
 
+  [[nodiscard]] std::int64_t wall_contact_count() const override {
+    std::int64_t c = 0;
+    for (std::size_t q = 0; q < wlist_.entries(); ++q) c += wactive_[q];
+    return c;
+  }
+
   [[nodiscard]] double elastic_energy() const override {
     const ImageShifts s = ImageShifts::make(box_at(time_));
     const double* y = y_.data();
@@ -210,11 +235,12 @@ class Engine final : public DemEngine {
                      dz = y[2 * n + j] - y[2 * n + i] + s.z[c];
         const double r2 = dx * dx + dy * dy + dz * dz;
         if (r2 >= 1.0) continue;
-        const double d = 1.0 - std::sqrt(r2);
-        if constexpr (std::is_same_v<Normal, contact::LinearNormal>)
-          e += 0.5 * model_.normal.kn * d * d;
-        else
-          e += 0.4 * model_.normal.kn * d * d * std::sqrt(d);
+        e += elastic(model_, 1.0 - std::sqrt(r2));
+      }
+    for (std::size_t i = 0; i < n && bounded_; ++i)
+      for (auto q = wlist_.offsets[i]; q < wlist_.offsets[i + 1]; ++q) {
+        const WallContact c = wall_contact(i, static_cast<std::size_t>(q), time_, y);
+        if (c.delta > 0.0) e += elastic(c.plane ? plane_model_ : site_model_, c.delta);
       }
     return e;
   }
@@ -242,9 +268,22 @@ class Engine final : public DemEngine {
     for (std::size_t i = 0; i < n_; ++i)
       for (int d = 0; d < 3; ++d) im[3 * i + d] = image_[i][d];
     sink.integer("dem.images", im);
+    if (bounded_) {
+      sink.integer("dem.wall_offsets", wlist_.offsets);
+      std::vector<std::int64_t> wide(wlist_.code.begin(), wlist_.code.end());
+      sink.integer("dem.wall_code", wide);
+      wide.assign(wlist_.image.begin(), wlist_.image.end());
+      sink.integer("dem.wall_image", wide);
+      wide.assign(wactive_.begin(), wactive_.end());
+      sink.integer("dem.wall_active", wide);
+      sink.real("dem.wall_damping", wdamp_);
+      std::vector<double> sx(site_x_ref_[0]);
+      sx.insert(sx.end(), site_x_ref_[1].begin(), site_x_ref_[1].end());
+      sink.real("dem.wall_site_x", sx);
+    }
     const std::vector<std::int64_t> counters = {counters_.events, counters_.collisions,
                                                 counters_.steps, counters_.force_evaluations,
-                                                builds_};
+                                                builds_, counters_.wall_collisions};
     sink.integer("dem.counters", counters);
   }
 
@@ -297,8 +336,27 @@ class Engine final : public DemEngine {
     counters_.steps = cn.at(2);
     counters_.force_evaluations = cn.at(3);
     builds_ = cn.at(4);
+    counters_.wall_collisions = cn.size() > 5 ? cn[5] : 0;  // older checkpoints: no walls
     species_ = state.species;
-    const std::size_t want = 9 * n_ + (kSpring ? 3 * list_.pairs() : 0);
+    if (bounded_) {
+      wlist_.offsets = integer("dem.wall_offsets");
+      const auto& wc = integer("dem.wall_code");
+      wlist_.code.assign(wc.begin(), wc.end());
+      const auto& wi = integer("dem.wall_image");
+      wlist_.image.assign(wi.begin(), wi.end());
+      const auto& wa = integer("dem.wall_active");
+      wactive_.assign(wa.begin(), wa.end());
+      wdamp_ = real("dem.wall_damping");
+      const auto& sx = real("dem.wall_site_x");
+      const std::size_t s0 = walls_.wall[0].x.size();
+      if (sx.size() != s0 + walls_.wall[1].x.size() || wlist_.offsets.size() != n_ + 1 ||
+          wlist_.image.size() != wlist_.entries() || wactive_.size() != wlist_.entries() ||
+          wdamp_.size() != wlist_.entries())
+        throw core::SimulationError("dem: inconsistent wall restart data");
+      site_x_ref_[0].assign(sx.begin(), sx.begin() + static_cast<std::ptrdiff_t>(s0));
+      site_x_ref_[1].assign(sx.begin() + static_cast<std::ptrdiff_t>(s0), sx.end());
+    }
+    const std::size_t want = wall_xi_offset() + (kSpring ? 3 * wlist_.entries() : 0);
     if (y_.size() != want || f_.size() != 3 * n_ || damping_.size() != list_.pairs())
       throw core::SimulationError("dem: inconsistent restart data");
     partition_rows();
@@ -311,6 +369,18 @@ class Engine final : public DemEngine {
     n_ = st.size();
     box_.length = {st.box.length[0], st.box.length[1], st.box.length[2]};
     box_.shear_rate = st.box.shear_rate;
+    box0_ = st.box;
+    bounded_ = st.box.bounded;
+    gravity_ = set_.gravity;
+    if (bounded_) {
+      // Between walls there are no Lees-Edwards images: the list's displacements are absolute,
+      // z is not periodic, and the walls' own motion enters the list's validity test.
+      if (set_.walls.size() != 2)
+        throw core::SimulationError("dem: a bounded state needs the scene's two walls");
+      box_.shear_rate = 0.0;
+      walls_ = WallGeometry::make(set_.walls, box_.length[0], box_.length[1],
+                                  st.box.wall_shift_x);
+    }
     check_box(box_, 1.0 + set_.skin);
     time_ = st.time;
     t_ref_ = st.time;
@@ -328,6 +398,9 @@ class Engine final : public DemEngine {
     list_ = {};
     active_.clear();
     damping_.clear();
+    wlist_ = {};
+    wactive_.clear();
+    wdamp_.clear();
     f_.assign(3 * n_, 0.0);
     tq_.assign(3 * n_, 0.0);
     rebuild();
@@ -337,8 +410,9 @@ class Engine final : public DemEngine {
           y_.data(), time_, f_.data(), tq_.data(), nullptr, 0.0);
       counters_.collisions += st0.new_contacts;
       ++counters_.force_evaluations;
+      check_overlap(st0, true);
     } else {
-      (void)update_history();
+      check_overlap(update_history(), true);
       make_dopri(0.0);
     }
   }
@@ -367,7 +441,7 @@ class Engine final : public DemEngine {
       double& x = y[i];
       double& yy = y[n + i];
       double& z = y[2 * n + i];
-      const double kz = std::floor((z + 0.5 * lz) / lz);
+      const double kz = bounded_ ? 0.0 : std::floor((z + 0.5 * lz) / lz);
       if (kz != 0.0) {
         z -= kz * lz;
         x -= kz * off;
@@ -386,6 +460,9 @@ class Engine final : public DemEngine {
     t_ref_ = time_;
     LeBox b = box_;
     b.offset = off;
+    // Between walls the list's z period is longer than the gap by more than the list's reach,
+    // so that no pair is found across the (non-periodic) z faces.
+    if (bounded_) b.length[2] = lz + 2.0 * (1.0 + set_.skin) + 1.0;
     NeighbourList fresh = NeighbourList::build(y, y + n, y + 2 * n, n, b, 1.0 + set_.skin);
     // History transfer: rows are sorted by partner, so merge old and new rows.
     const std::size_t np = fresh.pairs();
@@ -408,14 +485,179 @@ class Engine final : public DemEngine {
         }
       }
     }
+    std::vector<double> wxi;
+    if (bounded_) rebuild_wall_list(wxi);
     list_ = std::move(fresh);
     active_ = std::move(act);
     damping_ = std::move(damp);
     y_.resize(9 * n);
-    if constexpr (kSpring) y_.insert(y_.end(), xi.begin(), xi.end());
+    if constexpr (kSpring) {
+      y_.insert(y_.end(), xi.begin(), xi.end());
+      y_.insert(y_.end(), wxi.begin(), wxi.end());
+    }
     x_ref_.assign(y_.begin(), y_.begin() + static_cast<std::ptrdiff_t>(3 * n));
     ++builds_;
     partition_rows();
+  }
+
+  /// Offset of the wall contacts' springs in y (after the pair springs).
+  [[nodiscard]] std::size_t wall_xi_offset() const {
+    return 9 * n_ + (kSpring ? 3 * list_.pairs() : 0);
+  }
+
+  /// Between walls, within rebuild() (positions wrapped, list_ still the old list): builds the
+  /// wall list at time_ and carries the wall contacts' history over by (grain, code); their
+  /// springs go to `wxi` (SoA, 3 x entries) for y.
+  void rebuild_wall_list(std::vector<double>& wxi) {
+    const std::size_t n = n_;
+    const double* y = y_.data();
+    WallList fresh = WallList::build(y, y + n, y + 2 * n, n, walls_, time_, set_.skin);
+    const std::size_t ne = fresh.entries(), oe = wlist_.entries();
+    std::vector<std::uint8_t> act(ne, 0);
+    std::vector<double> damp(ne, 0.0);
+    wxi.assign(kSpring ? 3 * ne : 0, 0.0);
+    const double* old_xi = y + wall_xi_offset();
+    if (!wlist_.offsets.empty()) {
+      for (std::size_t i = 0; i < n; ++i) {
+        auto a = wlist_.offsets[i];
+        const auto ae = wlist_.offsets[i + 1];
+        for (auto p = fresh.offsets[i]; p < fresh.offsets[i + 1]; ++p) {
+          while (a < ae && wlist_.code[a] < fresh.code[p]) ++a;
+          if (a < ae && wlist_.code[a] == fresh.code[p] && wactive_[a]) {
+            act[p] = 1;
+            damp[p] = wdamp_[a];
+            if constexpr (kSpring)
+              for (int d = 0; d < 3; ++d) wxi[d * ne + p] = old_xi[d * oe + a];
+          }
+        }
+      }
+    }
+    wlist_ = std::move(fresh);
+    wactive_ = std::move(act);
+    wdamp_ = std::move(damp);
+    for (std::size_t w = 0; w < 2; ++w) {
+      site_x_ref_[w].resize(walls_.wall[w].x.size());
+      for (std::size_t k = 0; k < site_x_ref_[w].size(); ++k)
+        site_x_ref_[w][k] = walls_.wrapped_x(w, k, time_);
+    }
+  }
+
+  /// Geometry of wall-list entry q of grain i at time t from positions y: the unit vector k
+  /// from the grain's centre towards the wall particle (or the backstop), the overlap delta
+  /// (<= 0: apart), and which wall.
+  struct WallContact {
+    core::Vec3 k = core::Vec3::Zero();
+    double delta = 0.0;
+    int wall = 0;
+    bool plane = false;
+  };
+  [[nodiscard]] WallContact wall_contact(std::size_t i, std::size_t q, double t,
+                                         const double* y) const {
+    const std::size_t n = n_;
+    WallContact c;
+    const std::int32_t code = wlist_.code[q];
+    c.wall = code_wall(code);
+    const auto& w = walls_.wall[static_cast<std::size_t>(c.wall)];
+    const std::int32_t site = code_site(code);
+    if (site < 0) {
+      c.plane = true;
+      c.k = core::Vec3(0.0, 0.0, w.side);
+      c.delta = 0.5 - w.side * (w.plane_z - y[2 * n + i]);
+      return c;
+    }
+    const auto k = static_cast<std::size_t>(site);
+    const std::uint8_t im = wlist_.image[q];
+    const double dx = site_x_ref_[static_cast<std::size_t>(c.wall)][k] +
+                      (w.displacement(t) - w.displacement(t_ref_)) + image_ix(im) * box_.length[0] -
+                      y[i];
+    const double dy = w.y[k] + image_iy(im) * box_.length[1] - y[n + i];
+    const double dz = w.z[k] - y[2 * n + i];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double reach = walls_.site_reach;
+    if (r2 >= reach * reach) {
+      c.delta = -1.0;
+      return c;
+    }
+    const double r = std::sqrt(r2);
+    c.k = core::Vec3(dx / r, dy / r, dz / r);
+    c.delta = reach - r;
+    return c;
+  }
+
+  /// Elastic energy of a contact of overlap d under `m`'s normal law.
+  [[nodiscard]] static double elastic(const Model& m, double d) {
+    if constexpr (std::is_same_v<Normal, contact::LinearNormal>)
+      return 0.5 * m.normal.kn * d * d;
+    else
+      return 0.4 * m.normal.kn * d * d * std::sqrt(d);
+  }
+
+  /// The wall contacts of grain i (inside force_job's row loop; M as there): forces and torques
+  /// added to (fi, ti), the springs in y's wall block (kStep) or their rates into dxi's wall
+  /// block (kRate), the totals on each wall into st. kStep updates the history.
+  template <contact::SpringMode M>
+  void wall_forces(std::size_t i, double t, const double* y, double* dxi, double dt,
+                   ForceStats& st, double* fi, double* ti) {
+    const std::size_t n = n_;
+    const std::size_t ne = wlist_.entries();
+    double* xs = const_cast<double*>(y) + wall_xi_offset();
+    double* rate = kSpring && dxi != nullptr ? dxi + 3 * list_.pairs() : nullptr;
+    for (auto qq = wlist_.offsets[i]; qq < wlist_.offsets[i + 1]; ++qq) {
+      const auto q = static_cast<std::size_t>(qq);
+      const WallContact c = wall_contact(i, q, t, y);
+      if (c.delta <= 0.0) {
+        if constexpr (M == contact::SpringMode::kStep) {
+          if (wactive_[q]) {
+            wactive_[q] = 0;
+            if constexpr (kSpring)
+              for (std::size_t d = 0; d < 3; ++d) xs[d * ne + q] = 0.0;
+          }
+        } else if constexpr (kSpring) {
+          if (rate != nullptr)
+            for (std::size_t d = 0; d < 3; ++d) rate[d * ne + q] = 0.0;
+        }
+        continue;
+      }
+      const Model& law = c.plane ? plane_model_ : site_model_;
+      const auto& w = walls_.wall[static_cast<std::size_t>(c.wall)];
+      core::Vec3 v(y[3 * n + i] - w.velocity_x, y[4 * n + i], y[5 * n + i]);
+      if constexpr (kSpin) {
+        const core::Vec3 om(y[6 * n + i], y[7 * n + i], y[8 * n + i]);
+        v -= 0.5 * c.k.cross(om);
+      }
+      double g;
+      if (wactive_[q]) {
+        g = wdamp_[q];
+      } else {
+        g = law.normal.impact_damping(c.k.dot(v));
+        if constexpr (M == contact::SpringMode::kStep) {
+          wactive_[q] = 1;
+          wdamp_[q] = g;
+          ++st.wall_new[static_cast<std::size_t>(c.wall)];
+        }
+      }
+      core::Vec3 xi0 = core::Vec3::Zero();
+      if constexpr (kSpring) xi0 = core::Vec3(xs[q], xs[ne + q], xs[2 * ne + q]);
+      const contact::PairForce pf = law.template evaluate<M>(c.k, c.delta, v, g, xi0, dt);
+      if constexpr (kSpring) {
+        if constexpr (M == contact::SpringMode::kStep) {
+          for (std::size_t d = 0; d < 3; ++d) xs[d * ne + q] = pf.xi[static_cast<int>(d)];
+        } else if (rate != nullptr) {
+          for (std::size_t d = 0; d < 3; ++d) rate[d * ne + q] = pf.xi[static_cast<int>(d)];
+        }
+      }
+      const core::Vec3 on_wall = pf.fn * c.k - pf.ft;
+      for (int d = 0; d < 3; ++d) fi[d] -= on_wall[d];
+      if constexpr (kSpin) {
+        const core::Vec3 tau = 0.5 * c.k.cross(pf.ft);
+        for (int d = 0; d < 3; ++d) ti[d] += tau[d];
+      }
+      st.wall_force[static_cast<std::size_t>(c.wall)] += on_wall;
+      if (c.delta > st.max_wall_overlap) {
+        st.max_wall_overlap = c.delta;
+        st.worst_wall = qq;
+      }
+    }
   }
 
   void partition_rows() {
@@ -462,9 +704,11 @@ class Engine final : public DemEngine {
   [[nodiscard]] bool list_invalid(double dmax, double t) const {
     return list_invalid(dmax, t, t_ref_);
   }
-  /// The same for a list built at t_ref.
+  /// The same for a list built at t_ref. Between walls a wall particle not listed was farther
+  /// than the skin from contact, and it approaches a grain by at most dmax plus its wall's travel.
   [[nodiscard]] bool list_invalid(double dmax, double t, double t_ref) const {
-    return stale(dmax, t, t_ref, set_.skin);
+    return stale(dmax, t, t_ref, set_.skin) ||
+           (bounded_ && dmax + walls_.max_speed() * (t - t_ref) >= set_.skin);
   }
   /// A list of the pairs closer than 1 + skin at t_ref may miss a touching pair at t, once the
   /// largest non-affine displacement since then is dmax (each pair end moves by at most dmax,
@@ -482,7 +726,7 @@ class Engine final : public DemEngine {
     std::vector<ForceStats> stats(static_cast<std::size_t>(set_.threads));
     const ImageShifts sh = ImageShifts::make(box_at(t));
     auto job = [&](int tid) {
-      force_job<M, kVirial>(tid, sh, y, f, tq, dxi, dt, stats[static_cast<std::size_t>(tid)]);
+      force_job<M, kVirial>(tid, sh, t, y, f, tq, dxi, dt, stats[static_cast<std::size_t>(tid)]);
     };
     team_->run(job);
     return reduce_stats<kVirial>(stats, tq);
@@ -491,8 +735,9 @@ class Engine final : public DemEngine {
   /// Member `tid`'s part of one force evaluation (see compute()), inside a team job: its rows of
   /// the list into its buffer, a barrier, then the sum of all buffers for its own particles.
   /// kShort: only the pairs of the member's shortlist (valid; see Shortlist), in list order.
+  /// Between walls each row also takes its grain's wall contacts and weight (t: the time).
   template <contact::SpringMode M, bool kVirial, bool kShort = false>
-  void force_job(int tid, const ImageShifts& sh, const double* y, double* f, double* tq,
+  void force_job(int tid, const ImageShifts& sh, double t, const double* y, double* f, double* tq,
                  double* dxi, double dt, ForceStats& st) {
     const std::size_t n = n_;
     const std::size_t np = list_.pairs();
@@ -596,6 +841,16 @@ class Engine final : public DemEngine {
           st.worst_pair = p;
         }
       }
+      if (bounded_) {
+        double fw[3] = {gravity_[0], gravity_[1], gravity_[2]}, tw[3] = {0.0, 0.0, 0.0};
+        wall_forces<M>(i, t, y, dxi, dt, st, fw, tw);
+        fxi += fw[0];
+        fyi += fw[1];
+        fzi += fw[2];
+        txi += tw[0];
+        tyi += tw[1];
+        tzi += tw[2];
+      }
       fx[i] += fxi;
       fy[i] += fyi;
       fz[i] += fzi;
@@ -637,8 +892,16 @@ class Engine final : public DemEngine {
       }
       total.new_contacts += s.new_contacts;
       if constexpr (kVirial) total.virial += s.virial;
+      for (std::size_t w = 0; w < 2; ++w) {
+        total.wall_force[w] += s.wall_force[w];
+        total.wall_new[w] += s.wall_new[w];
+      }
+      if (s.max_wall_overlap > total.max_wall_overlap) {
+        total.max_wall_overlap = s.max_wall_overlap;
+        total.worst_wall = s.worst_wall;
+      }
     }
-    last_max_overlap_ = total.max_overlap;
+    last_max_overlap_ = total.deepest();
     return total;
   }
 
@@ -749,8 +1012,71 @@ class Engine final : public DemEngine {
         }
       }
     }
-    last_max_overlap_ = st.max_overlap;
+    if (bounded_) update_wall_history(st);
+    last_max_overlap_ = st.deepest();
     return st;
+  }
+
+  /// update_history() for the wall contacts; also sums the contact forces on the walls at
+  /// time_ into st (the step's impulse for the observers).
+  void update_wall_history(ForceStats& st) {
+    const std::size_t n = n_;
+    const std::size_t ne = wlist_.entries();
+    double* y = y_.data();
+    double* xs = y + wall_xi_offset();
+    for (std::size_t i = 0; i < n; ++i)
+      for (auto qq = wlist_.offsets[i]; qq < wlist_.offsets[i + 1]; ++qq) {
+        const auto q = static_cast<std::size_t>(qq);
+        const WallContact c = wall_contact(i, q, time_, y);
+        if (c.delta <= 0.0) {
+          if (wactive_[q]) {
+            wactive_[q] = 0;
+            ++st.changed;
+            if constexpr (kSpring)
+              for (std::size_t d = 0; d < 3; ++d) xs[d * ne + q] = 0.0;
+          }
+          continue;
+        }
+        if (c.delta > st.max_wall_overlap) {
+          st.max_wall_overlap = c.delta;
+          st.worst_wall = qq;
+        }
+        const Model& law = c.plane ? plane_model_ : site_model_;
+        const auto& w = walls_.wall[static_cast<std::size_t>(c.wall)];
+        core::Vec3 v(y[3 * n + i] - w.velocity_x, y[4 * n + i], y[5 * n + i]);
+        if constexpr (kSpin) v -= 0.5 * c.k.cross(core::Vec3(y[6 * n + i], y[7 * n + i], y[8 * n + i]));
+        if (!wactive_[q]) {
+          wactive_[q] = 1;
+          wdamp_[q] = law.normal.impact_damping(c.k.dot(v));
+          ++st.wall_new[static_cast<std::size_t>(c.wall)];
+          ++st.changed;
+        }
+        core::Vec3 xi0 = core::Vec3::Zero();
+        if constexpr (kSpring) xi0 = core::Vec3(xs[q], xs[ne + q], xs[2 * ne + q]);
+        const auto pf = law.template evaluate<contact::SpringMode::kStep>(c.k, c.delta, v,
+                                                                          wdamp_[q], xi0, 0.0);
+        if constexpr (kSpring) {
+          if (pf.xi != xi0) {
+            for (std::size_t d = 0; d < 3; ++d) xs[d * ne + q] = pf.xi[static_cast<int>(d)];
+            ++st.changed;
+          }
+        }
+        st.wall_force[static_cast<std::size_t>(c.wall)] += pf.fn * c.k - pf.ft;
+      }
+  }
+
+  /// Hands each wall's impulse over the step that ended at t (force times h) to the observers.
+  void report_wall_impulse(const ForceStats& st, double t, double h) {
+    counters_.wall_collisions += st.wall_new[0] + st.wall_new[1];
+    for (int w = 0; w < 2; ++w) {
+      core::WallImpulse r;
+      r.t = t;
+      r.wall = w;
+      r.impulse = st.wall_force[static_cast<std::size_t>(w)] * h;
+      r.wall_velocity = core::Vec3(walls_.wall[static_cast<std::size_t>(w)].velocity_x, 0.0, 0.0);
+      r.new_contacts = st.wall_new[static_cast<std::size_t>(w)];
+      for (auto* o : observers_) o->on_wall_impulse(r);
+    }
   }
 
   // ---- integrators ------------------------------------------------------------------------
@@ -835,8 +1161,8 @@ class Engine final : public DemEngine {
         ForceStats& st = stats[static_cast<std::size_t>(tid)];
         st = ForceStats{};
         const ImageShifts sh = ImageShifts::make(box_at(t_new));
-        force_job<contact::SpringMode::kStep, false, true>(tid, sh, y, f_.data(), tq_.data(),
-                                                           nullptr, h, st);
+        force_job<contact::SpringMode::kStep, false, true>(tid, sh, t_new, y, f_.data(),
+                                                           tq_.data(), nullptr, h, st);
         for (std::size_t d = 0; d < 3; ++d)
           for (std::size_t i = a; i < b; ++i) y[3 * n + d * n + i] += hh * f_[d * n + i];
         if constexpr (kSpin)
@@ -845,11 +1171,20 @@ class Engine final : public DemEngine {
         // All members' statistics are complete after force_job's barrier: every member finds
         // the same deepest overlap and stops after the same step.
         double deepest = 0.0;
-        for (const auto& s : stats) deepest = std::max(deepest, s.max_overlap);
+        for (const auto& s : stats) deepest = std::max(deepest, s.deepest());
         if (tid == 0) {
           time_ = t_new;
           ++done;
           for (const auto& s : stats) new_contacts += s.new_contacts;
+          if (bounded_) {
+            ForceStats walls;
+            for (const auto& s : stats)
+              for (std::size_t w = 0; w < 2; ++w) {
+                walls.wall_force[w] += s.wall_force[w];
+                walls.wall_new[w] += s.wall_new[w];
+              }
+            report_wall_impulse(walls, t_new, h);
+          }
         }
         if (deepest > set_.max_overlap) {
           if (tid == 0) {
@@ -921,10 +1256,12 @@ class Engine final : public DemEngine {
     const double stop = set_.adaptive || t_stop - time_ < set_.dt * (1.0 + 1e-9)
                             ? t_stop
                             : time_ + set_.dt * (1.0 + 1e-6);
+    const double t_prev = time_;
     time_ = dp_->step(stop);
     ++counters_.steps;
     ++counters_.events;
     const ForceStats st = update_history();
+    if (bounded_) report_wall_impulse(st, time_, time_ - t_prev);
     counters_.collisions += st.new_contacts;
     // Always restart from y_n: ARKODE then never reuses a stage value computed before the
     // history changed, and a restart reproduces the same operations (bit-exact restarts).
@@ -943,7 +1280,29 @@ class Engine final : public DemEngine {
       << " s (e.g. t_c/100 = " << tc / 100.0 * set_.time_unit << " s)";
     return m.str();
   }
-  void check_overlap(const ForceStats& st) const {
+  /// Throws when st's deepest overlap exceeds dem.max_overlap, naming the pair (grains, or a
+  /// grain and a wall particle or backstop). `initial`: found in the state the engine was given
+  /// (a state from elsewhere, not the time step, is then the cause).
+  void check_overlap(const ForceStats& st, bool initial = false) const {
+    if (st.deepest() <= set_.max_overlap) return;
+    const std::string advice =
+        initial ? "the initial state overlaps more than dem.max_overlap allows (hard spheres "
+                  "touch without overlap; relax the state or raise dem.max_overlap)"
+                : dt_advice();
+    if (st.max_wall_overlap > set_.max_overlap && st.max_wall_overlap >= st.max_overlap) {
+      std::int64_t i = 0;
+      while (wlist_.offsets[static_cast<std::size_t>(i) + 1] <= st.worst_wall) ++i;
+      const std::int32_t code = wlist_.code[static_cast<std::size_t>(st.worst_wall)];
+      std::ostringstream m;
+      m.precision(4);
+      m << "dem: overlap " << st.max_wall_overlap << " sigma between particle " << i << " and "
+        << (code_wall(code) == 0 ? "the bottom" : "the top") << " wall's "
+        << (code_site(code) < 0 ? std::string("backstop")
+                                : "wall particle " + std::to_string(code_site(code)))
+        << " at t = " << time_ << " exceeds dem.max_overlap = " << set_.max_overlap << ": "
+        << advice;
+      throw core::SimulationError(m.str());
+    }
     if (st.max_overlap <= set_.max_overlap) return;
     std::int64_t i = 0;
     while (list_.offsets[static_cast<std::size_t>(i) + 1] <= st.worst_pair) ++i;
@@ -951,7 +1310,7 @@ class Engine final : public DemEngine {
     m.precision(4);
     m << "dem: overlap " << st.max_overlap << " sigma between particles " << i << " and "
       << list_.partner[static_cast<std::size_t>(st.worst_pair)] << " at t = " << time_
-      << " exceeds dem.max_overlap = " << set_.max_overlap << ": " << dt_advice();
+      << " exceeds dem.max_overlap = " << set_.max_overlap << ": " << advice;
     throw core::SimulationError(m.str());
   }
   [[noreturn]] void fail_non_finite(double t) const {
@@ -960,6 +1319,7 @@ class Engine final : public DemEngine {
   }
 
   Model model_;
+  Model site_model_, plane_model_;  ///< against a wall particle, against a backstop
   ReducedLaws laws_;
   EngineSettings set_;
   std::unique_ptr<ThreadTeam> team_;  ///< the force loop's threads (set_.threads members)
@@ -985,6 +1345,17 @@ class Engine final : public DemEngine {
   double last_max_overlap_ = 0.0;
   std::vector<core::Observer*> observers_;
   core::ParticleState state_;
+  // Between walls (bounded_): the state's box as given (apparent shear rate, flow offset, wall
+  // shifts), the walls, their contact list and its history (springs in y after the pairs'),
+  // the wall particles' wrapped x at the list's build, and gravity.
+  core::Box box0_;
+  bool bounded_ = false;
+  WallGeometry walls_;
+  WallList wlist_;
+  std::vector<std::uint8_t> wactive_;
+  std::vector<double> wdamp_;
+  std::array<std::vector<double>, 2> site_x_ref_;
+  core::Vec3 gravity_ = core::Vec3::Zero();
 };
 
 }  // namespace granular::dem

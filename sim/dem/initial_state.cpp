@@ -10,6 +10,7 @@
 
 #include "sim/core/engine.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/walls.hpp"
 #include "sim/core/lattice.hpp"
 #include "sim/core/packing.hpp"
 
@@ -44,16 +45,33 @@ core::ParticleState initial_state(const core::Scene& scene, std::uint64_t seed) 
   s.box.length = L;
   s.box.shear_rate = scene.shear_rate() * u.time;
   s.box.le_offset = 0.0;
+  // Between walls the grains fill the slab that keeps every centre clear of the wall particles
+  // (contact distance plus their jitter towards the interior); the lattice has no melt stage
+  // here (the DEM starts from it, or from a hard-sphere state with initial.from).
+  std::vector<core::Wall> walls;
+  Vec3 fill = L;
+  if (const auto* w = std::get_if<core::Walls>(&scene.boundary)) {
+    s.box.bounded = true;
+    s.box.flow_offset = 0.5 * (w->top_velocity + w->bottom_velocity) * u.time / u.length;
+    walls = core::make_walls(scene);
+    fill[2] = L[2] - 2.0 * (0.5 * (1.0 + w->diameter / u.length) + w->jitter_z / u.length);
+  }
   switch (scene.initial.placement) {
     case core::Placement::kFccMelt:
-      s.x = fcc_subset(scene, L, rng);
+      if (s.box.bounded) {
+        s.x = core::fcc_positions(n, core::fcc_layout(scene.particles.count, {fill[0], fill[1], fill[2]}),
+                                  fill, rng);
+        spatial_order(s.x);
+      } else {
+        s.x = fcc_subset(scene, L, rng);
+      }
       break;
     case core::Placement::kRandomDense:
-      s.x = core::random_dense_positions(n, {L, nullptr}, rng);
+      s.x = core::random_dense_positions(n, {L, s.box.bounded ? &walls : nullptr}, rng);
       spatial_order(s.x);
       break;
     case core::Placement::kRandom:
-      s.x = core::random_sequential_positions(n, L, rng);
+      s.x = core::random_sequential_positions(n, fill, rng);
       break;
   }
   s.v.assign(n, Vec3::Zero());
@@ -67,7 +85,8 @@ core::ParticleState initial_state(const core::Scene& scene, std::uint64_t seed) 
     std::vector<double> r(n);
     for (auto& q : r) q = scene.initial.noise * gd * L[2] * uni(rng);
     const double mean = std::accumulate(r.begin(), r.end(), 0.0) / static_cast<double>(n);
-    for (std::size_t i = 0; i < n; ++i) s.v[i] = Vec3(gd * s.x[i][2] + r[i] - mean, 0.0, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      s.v[i] = Vec3(s.box.flow_offset + gd * s.x[i][2] + r[i] - mean, 0.0, 0.0);
   } else {
     const double theta = scene.initial.temperature * u.time * u.time / (u.length * u.length);
     std::normal_distribution<double> g(0.0, std::sqrt(theta));
@@ -77,7 +96,8 @@ core::ParticleState initial_state(const core::Scene& scene, std::uint64_t seed) 
       mean += v;
     }
     mean /= static_cast<double>(n);
-    for (std::size_t i = 0; i < n; ++i) s.v[i] += -mean + Vec3(gd * s.x[i][2], 0.0, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      s.v[i] += -mean + Vec3(s.box.flow_offset + gd * s.x[i][2], 0.0, 0.0);
   }
   if (scene.initial.colouring == core::Colouring::kHalves && scene.particles.species.size() > 1)
     for (std::size_t i = 0; i < n; ++i) s.species[i] = s.x[i][2] > 0.0 ? 0 : 1;

@@ -6,8 +6,10 @@
 #include "sim/dem/make_engine.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 #include "sim/core/error.hpp"
+#include "sim/core/walls.hpp"
 #include "sim/dem/engine_impl.hpp"
 #include "sim/dem/initial_state.hpp"
 
@@ -16,12 +18,27 @@ namespace {
 
 using namespace contact;
 
+/// The normal law of a grain against an immovable body: reduced mass m (not m/2) where the law
+/// uses it, and the Hertz stiffness of the contact's geometry, K_n ~ sqrt(R_eff) with R_eff =
+/// sigma sigma_w / (2 (sigma + sigma_w)) against a wall particle (sigma_w = sigma: the grains'
+/// own K_n) and sigma/2 against the flat backstop (sqrt(2) K_n). The same material on both
+/// sides; the linear law's k_n is a per-contact constant and stays.
+template <class Normal>
+Normal against_wall(Normal law, double r_eff_ratio) {
+  if constexpr (!std::is_same_v<Normal, LinearNormal>) law.kn *= std::sqrt(r_eff_ratio);
+  if constexpr (std::is_same_v<Normal, HertzRestitutionNormal>) law.reduced_mass = 1.0;
+  return law;
+}
+
 template <class Normal, class Tangential>
 std::unique_ptr<core::Engine> build(const Normal& normal, const Tangential& tangential,
                                     const ReducedLaws& laws, const EngineSettings& set,
                                     const core::ParticleState& state) {
   using M = ContactModel<Normal, Tangential>;
-  return std::make_unique<Engine<M>>(M{normal, tangential}, laws, set, state);
+  const double sw = set.walls.empty() ? 1.0 : set.walls.front().diameter;
+  const M site{against_wall(normal, 2.0 * sw / (1.0 + sw)), tangential};
+  const M plane{against_wall(normal, 2.0), tangential};
+  return std::make_unique<Engine<M>>(M{normal, tangential}, site, plane, laws, set, state);
 }
 
 template <class Normal>
@@ -43,7 +60,7 @@ double characteristic_speed(const core::ParticleState& s) {
   double c2 = 0.0;
   for (std::size_t i = 0; i < s.size(); ++i) {
     core::Vec3 c = s.v[i];
-    c[0] -= s.box.shear_rate * s.x[i][2];
+    c[0] -= s.box.flow_offset + s.box.shear_rate * s.x[i][2];
     c2 = std::max(c2, c.squaredNorm());
   }
   return std::max({2.0 * std::sqrt(c2), 5.0 * s.box.shear_rate, 1e-3});
@@ -63,6 +80,10 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
   set.time_unit = u.time;
   set.v_char = characteristic_speed(state);
   set.adaptive = laws.integrator == IntegratorKind::kDopri5 && scene.dem.rtol > 0.0;
+  if (state.box.bounded) {
+    set.walls = core::make_walls(scene);
+    set.gravity = scene.gravity() * (u.time * u.time / u.length);
+  }
   set.rtol = scene.dem.rtol;
   set.atol = scene.dem.atol > 0.0 ? scene.dem.atol : scene.dem.rtol * 1e-3;
   if (scene.dem.dt > 0.0) {

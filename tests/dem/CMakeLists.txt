@@ -13,3 +13,5 @@ granular_add_test(dem_thread_team_test SOURCES thread_team_test.cpp LIBS granula
 granular_add_test(dem_clusters_test SOURCES clusters_test.cpp LIBS granular_dem LABELS unit)
 granular_add_test(dem_theory_reference_test SOURCES theory_reference_test.cpp
   LIBS granular_dem granular_theory LABELS validation)
+granular_add_test(dem_walls_test SOURCES walls_test.cpp LIBS granular_dem
+  LABELS "unit;validation")

@@ -35,6 +35,15 @@ void WallStress::on_collision(const CollisionRecord& c) {
   power_in_ += -c.impulse.dot(c.wall_velocity);  // impulse on the grain times the wall velocity
 }
 
+void WallStress::on_wall_impulse(const WallImpulse& c) {
+  if (c.t < start_) return;
+  close_bins_until(c.t);
+  const auto w = static_cast<std::size_t>(c.wall);
+  impulse_[w] += c.impulse;
+  count_[w] += static_cast<double>(c.new_contacts);
+  power_in_ += -c.impulse.dot(c.wall_velocity);
+}
+
 void WallStress::close_bins_until(double t) {
   while (start_ + static_cast<double>(index_ + 1) * bin_ <= t) close_bin();
 }

@@ -31,6 +31,9 @@ class WallStress : public Observer {
   WallStress(double bin, double area, double start);
 
   void on_collision(const CollisionRecord& c) override;
+  /// DEM: the step's impulse counts like a collision's; `collisions_*` then counts the contacts
+  /// that began, and the dissipation series stays 0 (the DEM engine does not report it).
+  void on_wall_impulse(const WallImpulse& w) override;
 
   /// Closes every bin that ends at or before t (empty bins included), e.g. at a sample.
   void close_bins_until(double t);
