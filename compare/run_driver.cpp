@@ -205,6 +205,15 @@ nlohmann::json walls_summary(const core::Scene& scene, const core::ParticleState
         b["friction_err"] = std::abs(mu) * std::hypot(px != 0.0 ? ex / px : 0.0, ez / pz);
       }
     }
+    if (w == 1 && ws.series().count("spring_star")) {
+      // The loaded top wall: its mean spring stress (balances -P_xz on average), height and
+      // speed; the stick-slip phases of its spring force.
+      for (const char* k : {"spring_star", "top_z", "top_vx"}) {
+        auto [m, e] = est(std::string("top.") + k, k);
+        b[k] = m;
+        b[std::string(k) + "_err"] = e;
+      }
+    }
     j[name] = b;
   }
   for (const char* k : {"power_in", "dissipation"}) {
@@ -407,7 +416,8 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     const double bin = scene.output.wall_stress_interval > 0.0
                            ? scene.output.wall_stress_interval / units.time
                            : dt_sample;
-    wall_stress = std::make_unique<core::observables::WallStress>(bin, L[0] * L[1], t_eq);
+    wall_stress = std::make_unique<core::observables::WallStress>(
+        bin, L[0] * L[1], t_eq, std::get<core::Walls>(scene.boundary).top_loaded());
   }
   std::int64_t sample_index = 0;
   std::int64_t production_collisions_start = -1;
@@ -563,6 +573,14 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
                                    ws.at("power_in")[k]);
           writer->write_observable("walls/dissipation_star", cs.events, ws.at("t")[k],
                                    ws.at("dissipation")[k]);
+          if (ws.count("spring_star")) {  // the loaded, spring-driven top wall
+            writer->write_observable("wall_top/position", cs.events, ws.at("t")[k],
+                                     core::Vec3(ws.at("top_x")[k], 0.0, ws.at("top_z")[k]));
+            writer->write_observable("wall_top/velocity", cs.events, ws.at("t")[k],
+                                     core::Vec3(ws.at("top_vx")[k], 0.0, ws.at("top_vz")[k]));
+            writer->write_observable("wall_top/spring_star", cs.events, ws.at("t")[k],
+                                     ws.at("spring_star")[k]);
+          }
         }
       }
     }

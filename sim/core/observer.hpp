@@ -34,6 +34,10 @@ struct WallImpulse {
   Vec3 impulse = Vec3::Zero();        ///< contact force on the wall times the step
   Vec3 wall_velocity = Vec3::Zero();  ///< that wall's velocity
   std::int64_t new_contacts = 0;      ///< grain contacts with that wall that began in the step
+  double dt = 0.0;                    ///< the step
+  Vec3 position = Vec3::Zero();       ///< the wall's displacement (x, 0, z) at t
+  bool driven = false;                ///< a loaded, spring-driven wall
+  double spring_force = 0.0;          ///< its spring's force along x at t (driven only)
 };
 
 /// What the engine passes at each sample: a synchronised state plus run counters.

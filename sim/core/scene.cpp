@@ -51,6 +51,22 @@ void validate_walls(const Scene& s, const Walls& w) {
   namespace L = limits;
   const double sigma = s.particles.diameter;
   validate_wall_motion(w, sigma);
+  if (w.top_loaded()) {
+    require(s.engine == EngineKind::kDem, "boundary.top_wall", 0.0,
+            "\"load\" (a wall under constant load, spring-driven) needs engine = \"dem\"");
+    const double m = s.particles.mass;
+    // Bounds in units of the grain: a wall from a tenth of a grain to 1e9 grains; loads and
+    // springs of any granular experiment (the paper's W ~ 3 N m g, K ~ 1e3 N/m).
+    require_range(w.top_mass / m, 0.1, 1e9, "boundary.top_mass", "grain masses");
+    if (w.top_load_weights != 0.0) {
+      require_range(w.top_load_weights, 1e-3, 1e6, "boundary.top_load_weights", "N m g");
+      require(s.gravity().norm() > 0.0, "boundary.top_load_weights", w.top_load_weights,
+              "is a multiple of the grains' weight: it needs gravity (else give top_load)");
+    } else {
+      require_range(w.top_load, 0.0, 1e9, "boundary.top_load", "N");
+    }
+    require_range(w.spring_constant, 1e-9, 1e12, "boundary.spring_constant", "N/m");
+  }
   // sigma_w <= sigma: the contact distance (sigma + sigma_w)/2 then fits the engine's cells.
   require_range(w.diameter / sigma, 0.1, 1.0, "boundary.wall_diameter", "sigma",
                 "(wall particles no larger than the grains)");

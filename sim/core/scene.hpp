@@ -86,14 +86,25 @@ struct LeesEdwards {
 /// volume of the hemispheres of both walls (pi sigma_w^3/12 each, one site per spacing^2 of
 /// wall area). Scene::box_lengths() solves that for the box; the site count of a wall is
 /// rounded to whole sites per edge, so the run reports the exact phi of its box.
+/// How the top wall moves: at a fixed speed, or (DEM only) as a rigid body under a constant load
+/// W along -z, free in z, and dragged along x through a spring of constant K by a motor at
+/// top_velocity (the paper's Sec. IV B: x_motor = V0 t, spring force K (x_motor - x_wall)).
+enum class WallDrive { kVelocity, kLoad };
+
 struct Walls {
   double bottom_velocity = 0.0;  ///< [m/s] along x
-  double top_velocity = 0.0;     ///< [m/s] along x; >= bottom_velocity
+  double top_velocity = 0.0;     ///< [m/s] along x; >= bottom_velocity (the motor's, when loaded)
   double gap = 0.0;              ///< Lz [m]; 0: from N, phi and box_aspect
   double diameter = 0.0;         ///< sigma_w [m]
   double spacing = 0.0;          ///< a, nominal site spacing [m]
   double jitter_xy = 0.0;        ///< largest in-plane site displacement [m]
   double jitter_z = 0.0;         ///< largest site displacement towards the interior [m]
+  WallDrive top_drive = WallDrive::kVelocity;
+  double top_mass = 0.0;         ///< loaded wall: its mass [kg] (> 0)
+  double top_load = 0.0;         ///< loaded wall: W [N], pressing on the grains (its weight included)
+  double top_load_weights = 0.0; ///< or W as a multiple of the grains' weight N m g (paper: 3.0)
+  double spring_constant = 0.0;  ///< loaded wall: K [N/m] of the motor's spring (> 0)
+  [[nodiscard]] bool top_loaded() const { return top_drive == WallDrive::kLoad; }
 };
 using Boundary = std::variant<Periodic, LeesEdwards, Walls>;
 

@@ -37,6 +37,10 @@ struct EngineSettings {
   double time_unit = 1.0;      ///< seconds per reduced time unit (messages)
   std::vector<core::Wall> walls;        ///< between walls: bottom and top (else empty)
   core::Vec3 gravity = core::Vec3::Zero();  ///< reduced acceleration g t_u^2 / sigma
+  /// A top wall under load (core::WallDrive::kLoad), reduced: its mass, the load W along -z,
+  /// the spring constant K; the motor moves at the top wall's velocity_x.
+  bool top_loaded = false;
+  double top_mass = 1.0, top_load = 0.0, spring_constant = 0.0;
 };
 
 /// The listed pairs of one thread's rows that were closer than 1 + margin when it was built
@@ -280,6 +284,9 @@ class Engine final : public DemEngine {
       std::vector<double> sx(site_x_ref_[0]);
       sx.insert(sx.end(), site_x_ref_[1].begin(), site_x_ref_[1].end());
       sink.real("dem.wall_site_x", sx);
+      const std::vector<double> ref = {pose_ref_[0].x, pose_ref_[0].z, pose_ref_[1].x,
+                                       pose_ref_[1].z, top_force_[0], top_force_[1]};
+      sink.real("dem.wall_pose_ref", ref);
     }
     const std::vector<std::int64_t> counters = {counters_.events, counters_.collisions,
                                                 counters_.steps, counters_.force_evaluations,
@@ -355,8 +362,12 @@ class Engine final : public DemEngine {
         throw core::SimulationError("dem: inconsistent wall restart data");
       site_x_ref_[0].assign(sx.begin(), sx.begin() + static_cast<std::ptrdiff_t>(s0));
       site_x_ref_[1].assign(sx.begin() + static_cast<std::ptrdiff_t>(s0), sx.end());
+      const auto& ref = real("dem.wall_pose_ref");
+      if (ref.size() != 6) throw core::SimulationError("dem: inconsistent wall restart data");
+      pose_ref_ = {WallPose{ref[0], ref[1]}, WallPose{ref[2], ref[3]}};
+      top_force_ = {ref[4], ref[5]};
     }
-    const std::size_t want = wall_xi_offset() + (kSpring ? 3 * wlist_.entries() : 0);
+    const std::size_t want = wall_dof_offset() + (loaded_ ? kWallDofs : 0);
     if (y_.size() != want || f_.size() != 3 * n_ || damping_.size() != list_.pairs())
       throw core::SimulationError("dem: inconsistent restart data");
     partition_rows();
@@ -380,6 +391,7 @@ class Engine final : public DemEngine {
       box_.shear_rate = 0.0;
       walls_ = WallGeometry::make(set_.walls, box_.length[0], box_.length[1],
                                   st.box.wall_shift_x);
+      loaded_ = set_.top_loaded;
     }
     check_box(box_, 1.0 + set_.skin);
     time_ = st.time;
@@ -403,6 +415,11 @@ class Engine final : public DemEngine {
     wdamp_.clear();
     f_.assign(3 * n_, 0.0);
     tq_.assign(3 * n_, 0.0);
+    if (loaded_) {
+      // The loaded wall starts where its sites were handed over, at rest, the spring unstretched
+      // (the motor starts from the wall's position).
+      y_.insert(y_.end(), {walls_.wall[1].shift_x, 0.0, 0.0, 0.0});
+    }
     rebuild();
     if (laws_.integrator == IntegratorKind::kVerlet) {
       // Initial forces (no history yet: contacts present at t0 start here).
@@ -410,6 +427,10 @@ class Engine final : public DemEngine {
           y_.data(), time_, f_.data(), tq_.data(), nullptr, 0.0);
       counters_.collisions += st0.new_contacts;
       ++counters_.force_evaluations;
+      if (loaded_) {
+        const core::Vec3 f = st0.wall_force[1] + drive_force(time_, y_.data());
+        top_force_ = {f[0], f[2]};
+      }
       check_overlap(st0, true);
     } else {
       check_overlap(update_history(), true);
@@ -462,7 +483,11 @@ class Engine final : public DemEngine {
     b.offset = off;
     // Between walls the list's z period is longer than the gap by more than the list's reach,
     // so that no pair is found across the (non-periodic) z faces.
-    if (bounded_) b.length[2] = lz + 2.0 * (1.0 + set_.skin) + 1.0;
+    if (bounded_) {
+      double zmax = 0.5 * lz;  // a loaded wall lets the grains rise above Lz/2
+      for (std::size_t i = 0; i < n; ++i) zmax = std::max(zmax, std::abs(y[2 * n + i]));
+      b.length[2] = 2.0 * zmax + 2.0 * (1.0 + set_.skin) + 1.0;
+    }
     NeighbourList fresh = NeighbourList::build(y, y + n, y + 2 * n, n, b, 1.0 + set_.skin);
     // History transfer: rows are sorted by partner, so merge old and new rows.
     const std::size_t np = fresh.pairs();
@@ -487,6 +512,8 @@ class Engine final : public DemEngine {
     }
     std::vector<double> wxi;
     if (bounded_) rebuild_wall_list(wxi);
+    std::array<double, kWallDofs> dofs{};
+    if (loaded_) std::copy(y_.end() - kWallDofs, y_.end(), dofs.begin());
     list_ = std::move(fresh);
     active_ = std::move(act);
     damping_ = std::move(damp);
@@ -495,6 +522,7 @@ class Engine final : public DemEngine {
       y_.insert(y_.end(), xi.begin(), xi.end());
       y_.insert(y_.end(), wxi.begin(), wxi.end());
     }
+    if (loaded_) y_.insert(y_.end(), dofs.begin(), dofs.end());
     x_ref_.assign(y_.begin(), y_.begin() + static_cast<std::ptrdiff_t>(3 * n));
     ++builds_;
     partition_rows();
@@ -511,7 +539,8 @@ class Engine final : public DemEngine {
   void rebuild_wall_list(std::vector<double>& wxi) {
     const std::size_t n = n_;
     const double* y = y_.data();
-    WallList fresh = WallList::build(y, y + n, y + 2 * n, n, walls_, time_, set_.skin);
+    const std::array<WallPose, 2> now = {pose(0, time_, y), pose(1, time_, y)};
+    WallList fresh = WallList::build(y, y + n, y + 2 * n, n, walls_, now, set_.skin);
     const std::size_t ne = fresh.entries(), oe = wlist_.entries();
     std::vector<std::uint8_t> act(ne, 0);
     std::vector<double> damp(ne, 0.0);
@@ -538,8 +567,38 @@ class Engine final : public DemEngine {
     for (std::size_t w = 0; w < 2; ++w) {
       site_x_ref_[w].resize(walls_.wall[w].x.size());
       for (std::size_t k = 0; k < site_x_ref_[w].size(); ++k)
-        site_x_ref_[w][k] = walls_.wrapped_x(w, k, time_);
+        site_x_ref_[w][k] = walls_.wrapped_x(w, k, now[w].x);
     }
+    pose_ref_ = now;
+  }
+
+  /// The loaded top wall's degrees of freedom at the end of y: x, z (displacements), v_x, v_z.
+  static constexpr std::size_t kWallDofs = 4;
+  [[nodiscard]] std::size_t wall_dof_offset() const {
+    return wall_xi_offset() + (kSpring ? 3 * wlist_.entries() : 0);
+  }
+  /// Pose of wall w at time t (a loaded top wall's from y).
+  [[nodiscard]] WallPose pose(int w, double t, const double* y) const {
+    if (w == 1 && loaded_) {
+      const double* d = y + wall_dof_offset();
+      return {d[0], d[1]};
+    }
+    return walls_.wall[static_cast<std::size_t>(w)].pose_at(t);
+  }
+  /// Velocity of wall w (a loaded top wall's from y).
+  [[nodiscard]] core::Vec3 wall_velocity(int w, const double* y) const {
+    if (w == 1 && loaded_) {
+      const double* d = y + wall_dof_offset();
+      return {d[2], 0.0, d[3]};
+    }
+    return {walls_.wall[static_cast<std::size_t>(w)].velocity_x, 0.0, 0.0};
+  }
+  /// Force on the loaded wall besides the grains' contacts: the spring along x (motor at
+  /// shift + V0 t) and the load along -z.
+  [[nodiscard]] core::Vec3 drive_force(double t, const double* y) const {
+    const auto& top = walls_.wall[1];
+    const double motor = top.shift_x + top.velocity_x * t;
+    return {set_.spring_constant * (motor - y[wall_dof_offset()]), 0.0, -set_.top_load};
   }
 
   /// Geometry of wall-list entry q of grain i at time t from positions y: the unit vector k
@@ -559,19 +618,20 @@ class Engine final : public DemEngine {
     c.wall = code_wall(code);
     const auto& w = walls_.wall[static_cast<std::size_t>(c.wall)];
     const std::int32_t site = code_site(code);
+    const WallPose p = pose(c.wall, t, y);
     if (site < 0) {
       c.plane = true;
       c.k = core::Vec3(0.0, 0.0, w.side);
-      c.delta = 0.5 - w.side * (w.plane_z - y[2 * n + i]);
+      c.delta = 0.5 - w.side * (w.plane_z + p.z - y[2 * n + i]);
       return c;
     }
     const auto k = static_cast<std::size_t>(site);
     const std::uint8_t im = wlist_.image[q];
     const double dx = site_x_ref_[static_cast<std::size_t>(c.wall)][k] +
-                      (w.displacement(t) - w.displacement(t_ref_)) + image_ix(im) * box_.length[0] -
-                      y[i];
+                      (p.x - pose_ref_[static_cast<std::size_t>(c.wall)].x) +
+                      image_ix(im) * box_.length[0] - y[i];
     const double dy = w.y[k] + image_iy(im) * box_.length[1] - y[n + i];
-    const double dz = w.z[k] - y[2 * n + i];
+    const double dz = w.z[k] + p.z - y[2 * n + i];
     const double r2 = dx * dx + dy * dy + dz * dz;
     const double reach = walls_.site_reach;
     if (r2 >= reach * reach) {
@@ -619,8 +679,7 @@ class Engine final : public DemEngine {
         continue;
       }
       const Model& law = c.plane ? plane_model_ : site_model_;
-      const auto& w = walls_.wall[static_cast<std::size_t>(c.wall)];
-      core::Vec3 v(y[3 * n + i] - w.velocity_x, y[4 * n + i], y[5 * n + i]);
+      core::Vec3 v = core::Vec3(y[3 * n + i], y[4 * n + i], y[5 * n + i]) - wall_velocity(c.wall, y);
       if constexpr (kSpin) {
         const core::Vec3 om(y[6 * n + i], y[7 * n + i], y[8 * n + i]);
         v -= 0.5 * c.k.cross(om);
@@ -708,7 +767,17 @@ class Engine final : public DemEngine {
   /// than the skin from contact, and it approaches a grain by at most dmax plus its wall's travel.
   [[nodiscard]] bool list_invalid(double dmax, double t, double t_ref) const {
     return stale(dmax, t, t_ref, set_.skin) ||
-           (bounded_ && dmax + walls_.max_speed() * (t - t_ref) >= set_.skin);
+           (bounded_ && dmax + wall_travel(t) >= set_.skin);
+  }
+  /// The farthest any wall has moved since the list was built (the walls' poses at t).
+  [[nodiscard]] double wall_travel(double t) const {
+    double m = 0.0;
+    for (int w = 0; w < 2; ++w) {
+      const WallPose p = pose(w, t, y_.data());
+      const WallPose& r = pose_ref_[static_cast<std::size_t>(w)];
+      m = std::max(m, std::abs(p.x - r.x) + std::abs(p.z - r.z));
+    }
+    return m;
   }
   /// A list of the pairs closer than 1 + skin at t_ref may miss a touching pair at t, once the
   /// largest non-affine displacement since then is dmax (each pair end moves by at most dmax,
@@ -1042,8 +1111,8 @@ class Engine final : public DemEngine {
           st.worst_wall = qq;
         }
         const Model& law = c.plane ? plane_model_ : site_model_;
-        const auto& w = walls_.wall[static_cast<std::size_t>(c.wall)];
-        core::Vec3 v(y[3 * n + i] - w.velocity_x, y[4 * n + i], y[5 * n + i]);
+        core::Vec3 v =
+            core::Vec3(y[3 * n + i], y[4 * n + i], y[5 * n + i]) - wall_velocity(c.wall, y);
         if constexpr (kSpin) v -= 0.5 * c.k.cross(core::Vec3(y[6 * n + i], y[7 * n + i], y[8 * n + i]));
         if (!wactive_[q]) {
           wactive_[q] = 1;
@@ -1068,13 +1137,21 @@ class Engine final : public DemEngine {
   /// Hands each wall's impulse over the step that ended at t (force times h) to the observers.
   void report_wall_impulse(const ForceStats& st, double t, double h) {
     counters_.wall_collisions += st.wall_new[0] + st.wall_new[1];
+    const double* y = y_.data();
     for (int w = 0; w < 2; ++w) {
       core::WallImpulse r;
       r.t = t;
+      r.dt = h;
       r.wall = w;
       r.impulse = st.wall_force[static_cast<std::size_t>(w)] * h;
-      r.wall_velocity = core::Vec3(walls_.wall[static_cast<std::size_t>(w)].velocity_x, 0.0, 0.0);
+      r.wall_velocity = wall_velocity(w, y);
+      const WallPose p = pose(w, t, y);
+      r.position = core::Vec3(p.x, 0.0, p.z);
       r.new_contacts = st.wall_new[static_cast<std::size_t>(w)];
+      if (w == 1 && loaded_) {
+        r.driven = true;
+        r.spring_force = drive_force(t, y)[0];
+      }
       for (auto* o : observers_) o->on_wall_impulse(r);
     }
   }
@@ -1114,6 +1191,16 @@ class Engine final : public DemEngine {
       for (std::int64_t step = 0; step < count; ++step) {
         t_new += h;  // every member accumulates the same sums as time_
         double* y = y_.data();
+        if (loaded_ && tid == 0) {
+          // The loaded wall's first half kick and drift (member 0; the others read its pose
+          // only after the barrier below).
+          double* dof = y + wall_dof_offset();
+          const double inv_m = 1.0 / set_.top_mass;
+          dof[2] += hh * inv_m * top_force_[0];
+          dof[3] += hh * inv_m * top_force_[1];
+          dof[0] += h * dof[2];
+          dof[1] += h * dof[3];
+        }
         for (std::size_t d = 0; d < 3; ++d)
           for (std::size_t i = a; i < b; ++i) {
             const std::size_t q = d * n + i;
@@ -1183,6 +1270,13 @@ class Engine final : public DemEngine {
                 walls.wall_force[w] += s.wall_force[w];
                 walls.wall_new[w] += s.wall_new[w];
               }
+            if (loaded_) {  // the loaded wall's second half kick
+              const core::Vec3 f = walls.wall_force[1] + drive_force(t_new, y);
+              top_force_ = {f[0], f[2]};
+              double* dof = y + wall_dof_offset();
+              dof[2] += hh / set_.top_mass * f[0];
+              dof[3] += hh / set_.top_mass * f[2];
+            }
             report_wall_impulse(walls, t_new, h);
           }
         }
@@ -1224,8 +1318,16 @@ class Engine final : public DemEngine {
     const std::size_t n = n_;
     ++counters_.force_evaluations;
     std::copy(y + 3 * n, y + 6 * n, yd);
-    (void)compute<contact::SpringMode::kRate, false>(y, t, yd + 3 * n, yd + 6 * n,
-                                                       kSpring ? yd + 9 * n : nullptr, 0.0);
+    const ForceStats st = compute<contact::SpringMode::kRate, false>(
+        y, t, yd + 3 * n, yd + 6 * n, kSpring ? yd + 9 * n : nullptr, 0.0);
+    if (loaded_) {
+      const std::size_t o = wall_dof_offset();
+      const core::Vec3 f = st.wall_force[1] + drive_force(t, y);
+      yd[o] = y[o + 2];
+      yd[o + 1] = y[o + 3];
+      yd[o + 2] = f[0] / set_.top_mass;
+      yd[o + 3] = f[2] / set_.top_mass;
+    }
     if constexpr (kSpin) {
       const double inv_i = 1.0 / set_.inertia;
       for (std::size_t q = 0; q < 3 * n; ++q) yd[6 * n + q] *= inv_i;
@@ -1244,7 +1346,11 @@ class Engine final : public DemEngine {
       const double c2 = cx * cx + y_[4 * n + i] * y_[4 * n + i] + y_[5 * n + i] * y_[5 * n + i];
       vmax2 = std::max(vmax2, c2);
     }
-    const double d = std::sqrt(max_displacement2(y_.data(), time_)) + 1.5 * h * std::sqrt(vmax2);
+    double d = std::sqrt(max_displacement2(y_.data(), time_)) + 1.5 * h * std::sqrt(vmax2);
+    if (loaded_) {  // the loaded wall's travel over the coming step
+      const core::Vec3 vw = wall_velocity(1, y_.data());
+      d += 1.5 * h * (std::abs(vw[0]) + std::abs(vw[2]));
+    }
     if (!std::isfinite(d)) fail_non_finite(time_);
     if (list_invalid(d, time_ + h)) {
       rebuild();
@@ -1355,7 +1461,10 @@ class Engine final : public DemEngine {
   std::vector<std::uint8_t> wactive_;
   std::vector<double> wdamp_;
   std::array<std::vector<double>, 2> site_x_ref_;
+  std::array<WallPose, 2> pose_ref_{};  ///< the walls' poses at the list's build
   core::Vec3 gravity_ = core::Vec3::Zero();
+  bool loaded_ = false;                 ///< the top wall is under load (DOFs at the end of y)
+  std::array<double, 2> top_force_{0.0, 0.0};  ///< total force (x, z) on it at the last step
 };
 
 }  // namespace granular::dem

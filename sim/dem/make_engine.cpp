@@ -83,6 +83,16 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
   if (state.box.bounded) {
     set.walls = core::make_walls(scene);
     set.gravity = scene.gravity() * (u.time * u.time / u.length);
+    const auto& w = std::get<core::Walls>(scene.boundary);
+    if (w.top_loaded()) {
+      // Reduced: mass in m, force in m sigma / t_u^2, stiffness in m / t_u^2.
+      set.top_loaded = true;
+      set.top_mass = w.top_mass / u.mass;
+      set.top_load = w.top_load_weights > 0.0
+                         ? w.top_load_weights * static_cast<double>(state.size()) * set.gravity.norm()
+                         : w.top_load * u.time * u.time / (u.mass * u.length);
+      set.spring_constant = w.spring_constant * u.time * u.time / u.mass;
+    }
   }
   set.rtol = scene.dem.rtol;
   set.atol = scene.dem.atol > 0.0 ? scene.dem.atol : scene.dem.rtol * 1e-3;
@@ -90,6 +100,16 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
     set.dt = scene.dem.dt / u.time;
   } else {
     set.dt = contact_time_estimate(laws, set.v_char) / scene.dem.dt_fraction_of_tc;
+  }
+  if (set.top_loaded) {
+    // The wall on its spring is an oscillator of period 2 pi sqrt(M/K): resolve it.
+    const double period = 2.0 * 3.141592653589793 * std::sqrt(set.top_mass / set.spring_constant);
+    if (!(set.dt <= period / 50.0))
+      throw core::SceneError("boundary.spring_constant", core::format_value(
+                                 std::get<core::Walls>(scene.boundary).spring_constant) + " N/m",
+                             "the loaded wall's spring period 2 pi sqrt(M/K) = " +
+                                 core::format_value(period * u.time) +
+                                 " s is shorter than 50 time steps; lower it or raise top_mass");
   }
   // Land on the sample times with whole steps.
   const double si = scene.output.sample_interval / u.time;

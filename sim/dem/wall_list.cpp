@@ -40,8 +40,8 @@ int nearest_image(double d, double l) { return -static_cast<int>(std::lround(d /
 /// Appends grain i's backstop entries and hands the wall particles to `sites(w, i)`; then sorts
 /// the row by code.
 template <class Sites>
-WallList build_rows(const double* z, std::size_t n, const WallGeometry& g, double skin,
-                    Sites&& sites) {
+WallList build_rows(const double* z, std::size_t n, const WallGeometry& g,
+                    const std::array<WallPose, 2>& pose, double skin, Sites&& sites) {
   WallList out;
   out.offsets.assign(n + 1, 0);
   // How far from its plane a wall particle can sit, plus the contact reach and the skin: grains
@@ -59,7 +59,8 @@ WallList build_rows(const double* z, std::size_t n, const WallGeometry& g, doubl
     for (int w = 0; w < 2; ++w) {
       const auto& s = g.wall[static_cast<std::size_t>(w)];
       if (s.x.empty()) continue;
-      const double gap = s.side * (s.plane_z - z[i]);  // distance of the centre from the plane
+      // Distance of the centre from the (displaced) plane.
+      const double gap = s.side * (s.plane_z + pose[static_cast<std::size_t>(w)].z - z[i]);
       if (gap >= depth[static_cast<std::size_t>(w)]) continue;
       if (gap < 0.5 + skin) row.emplace_back(wall_code(w, -1), std::uint8_t{4});
       sites(w, i, row);
@@ -77,16 +78,18 @@ WallList build_rows(const double* z, std::size_t n, const WallGeometry& g, doubl
 }  // namespace
 
 WallList WallList::reference(const double* x, const double* y, const double* z, std::size_t n,
-                             const WallGeometry& g, double t, double skin) {
+                             const WallGeometry& g, const std::array<WallPose, 2>& pose,
+                             double skin) {
   const double r2max = (g.site_reach + skin) * (g.site_reach + skin);
-  return build_rows(z, n, g, skin, [&](int w, std::size_t i, auto& row) {
+  return build_rows(z, n, g, pose, skin, [&](int w, std::size_t i, auto& row) {
     const auto& s = g.wall[static_cast<std::size_t>(w)];
     for (std::size_t k = 0; k < s.x.size(); ++k)
       for (int ix = -1; ix <= 1; ++ix)
         for (int iy = -1; iy <= 1; ++iy) {
-          const double dx = g.wrapped_x(static_cast<std::size_t>(w), k, t) + ix * g.lx - x[i];
+          const auto wu = static_cast<std::size_t>(w);
+          const double dx = g.wrapped_x(wu, k, pose[wu].x) + ix * g.lx - x[i];
           const double dy = s.y[k] + iy * g.ly - y[i];
-          const double dz = s.z[k] - z[i];
+          const double dz = s.z[k] + pose[wu].z - z[i];
           if (dx * dx + dy * dy + dz * dz < r2max)
             row.emplace_back(wall_code(w, static_cast<std::int32_t>(k)),
                              static_cast<std::uint8_t>((ix + 1) + 3 * (iy + 1)));
@@ -95,7 +98,8 @@ WallList WallList::reference(const double* x, const double* y, const double* z, 
 }
 
 WallList WallList::build(const double* x, const double* y, const double* z, std::size_t n,
-                         const WallGeometry& g, double t, double skin) {
+                         const WallGeometry& g, const std::array<WallPose, 2>& pose,
+                         double skin) {
   const double reach = g.site_reach + skin;
   const double r2max = reach * reach;
   // Cells of the wall particles in x and y, at least `reach` wide; with fewer than 3 per edge
@@ -103,7 +107,7 @@ WallList WallList::build(const double* x, const double* y, const double* z, std:
   const int ncx = std::max(1, static_cast<int>(std::floor(g.lx / reach)));
   const int ncy = std::max(1, static_cast<int>(std::floor(g.ly / reach)));
   const bool grid = ncx >= 3 && ncy >= 3;
-  if (!grid) return reference(x, y, z, n, g, t, skin);
+  if (!grid) return reference(x, y, z, n, g, pose, skin);
   const double wx = g.lx / ncx, wy = g.ly / ncy;
   auto cell_of = [&](double px, double py, int& cx, int& cy) {
     cx = std::clamp(static_cast<int>(std::floor((px + 0.5 * g.lx) / wx)), 0, ncx - 1);
@@ -122,7 +126,7 @@ WallList WallList::build(const double* x, const double* y, const double* z, std:
     std::vector<std::int32_t> cell(s.x.size());
     gr.start.assign(static_cast<std::size_t>(ncx * ncy) + 1, 0);
     for (std::size_t k = 0; k < s.x.size(); ++k) {
-      const double px = g.wrapped_x(w, k, t);
+      const double px = g.wrapped_x(w, k, pose[w].x);
       gr.px[k] = px;
       int cx = 0, cy = 0;
       cell_of(px, s.y[k], cx, cy);
@@ -136,7 +140,7 @@ WallList WallList::build(const double* x, const double* y, const double* z, std:
       gr.index[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell[k])]++)] =
           static_cast<std::int32_t>(k);
   }
-  return build_rows(z, n, g, skin, [&](int w, std::size_t i, auto& row) {
+  return build_rows(z, n, g, pose, skin, [&](int w, std::size_t i, auto& row) {
     const auto& s = g.wall[static_cast<std::size_t>(w)];
     const Grid& gr = grids[static_cast<std::size_t>(w)];
     int cx = 0, cy = 0;
@@ -152,7 +156,7 @@ WallList WallList::build(const double* x, const double* y, const double* z, std:
           const int ix = nearest_image(dx, g.lx), iy = nearest_image(dy, g.ly);
           dx += ix * g.lx;
           dy += iy * g.ly;
-          const double dz = s.z[k] - z[i];
+          const double dz = s.z[k] + pose[static_cast<std::size_t>(w)].z - z[i];
           if (dx * dx + dy * dy + dz * dz < r2max)
             row.emplace_back(wall_code(w, static_cast<std::int32_t>(k)),
                              static_cast<std::uint8_t>((ix + 1) + 3 * (iy + 1)));

@@ -24,6 +24,11 @@
 
 namespace granular::dem {
 
+/// Where a wall is: its displacement along x and along z from its sites' positions at t = 0.
+struct WallPose {
+  double x = 0.0, z = 0.0;
+};
+
 /// The two walls in reduced units (bottom first), with their motion along x.
 struct WallGeometry {
   struct Side {
@@ -32,17 +37,17 @@ struct WallGeometry {
     double velocity_x = 0.0;  ///< reduced wall speed
     double shift_x = 0.0;     ///< displacement at t = 0 (core::Box::wall_shift_x)
     std::vector<double> x, y, z;  ///< wall-particle centres at t = 0, x and y in [-L/2, L/2)
-    /// Displacement of the wall along x at time t.
-    [[nodiscard]] double displacement(double t) const { return shift_x + velocity_x * t; }
+    /// Pose at time t of a wall moving at its fixed speed (a loaded wall's pose is the engine's).
+    [[nodiscard]] WallPose pose_at(double t) const { return {shift_x + velocity_x * t, 0.0}; }
   };
   std::array<Side, 2> wall;
   double lx = 1.0, ly = 1.0;
   double site_reach = 1.0;  ///< (1 + sigma_w)/2: grain-wall-particle contact distance
 
-  /// x of wall particle k of wall w at time t, wrapped into [-lx/2, lx/2): the list's images
-  /// are relative to this position at the build time.
-  [[nodiscard]] double wrapped_x(std::size_t w, std::size_t k, double t) const {
-    const double px = wall[w].x[k] + wall[w].displacement(t);
+  /// x of wall particle k of wall w displaced by dx, wrapped into [-lx/2, lx/2): the list's
+  /// images are relative to this position at the build time.
+  [[nodiscard]] double wrapped_x(std::size_t w, std::size_t k, double dx) const {
+    const double px = wall[w].x[k] + dx;
     return px - lx * std::floor(px / lx + 0.5);
   }
 
@@ -65,13 +70,14 @@ struct WallList {
 
   [[nodiscard]] std::size_t entries() const { return code.size(); }
 
-  /// Builds the list at time t from SoA positions (x and y wrapped into the box), with cells of
-  /// the wall particles in x and y.
+  /// Builds the list for the walls at `pose` from SoA positions (x and y wrapped into the box),
+  /// with cells of the wall particles in x and y.
   static WallList build(const double* x, const double* y, const double* z, std::size_t n,
-                        const WallGeometry& g, double t, double skin);
+                        const WallGeometry& g, const std::array<WallPose, 2>& pose, double skin);
   /// Brute-force twin (tests): every wall particle image and backstop within reach.
   static WallList reference(const double* x, const double* y, const double* z, std::size_t n,
-                            const WallGeometry& g, double t, double skin);
+                            const WallGeometry& g, const std::array<WallPose, 2>& pose,
+                            double skin);
 };
 
 /// x and y shifts (in box edges) of image code c.

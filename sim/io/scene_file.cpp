@@ -216,6 +216,21 @@ core::Walls read_walls(Section& b, const core::Scene& s) {
       w.bottom_velocity = -w.top_velocity;
     }
   }
+  // The top wall's drive: "velocity" (default) or "load" (DEM: constant load, spring-driven;
+  // top_velocity is then the motor's speed).
+  const std::string drive = b.string("top_wall", "velocity", {"velocity", "load"});
+  if (drive == "load") {
+    w.top_drive = core::WallDrive::kLoad;
+    w.top_mass = b.quantity("top_mass", "mass", 0.0);
+    const bool force = b.has("top_load"), weights = b.has("top_load_weights");
+    if (force == weights)
+      throw SceneError(b.key("top_load"), force ? "(both)" : "(missing)",
+                       "a loaded top wall needs one of top_load (a force) or top_load_weights "
+                       "(a multiple of the grains' weight N m g)");
+    w.top_load = b.quantity("top_load", "force", 0.0);
+    w.top_load_weights = b.number("top_load_weights", 0.0);
+    w.spring_constant = b.quantity("spring_constant", "stiffness", 0.0);
+  }
   // Checked here, not only in core::validate: durations in strain units need the shear rate
   // that the gap and the speeds give.
   core::validate_wall_motion(w, sigma);

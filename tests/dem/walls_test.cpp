@@ -79,8 +79,8 @@ TEST(WallList, MatchesBruteForceAsTheWallsMove) {
   const WallGeometry g = WallGeometry::make(walls, lx, ly, {0.4, -1.1});
   // Times at which the walls have moved by fractions and multiples of the face.
   for (double t : {0.0, 0.37, 2.9, 11.3}) {
-    const WallList a = WallList::build(x.data(), y.data(), z.data(), n, g, t, 0.3);
-    const WallList b = WallList::reference(x.data(), y.data(), z.data(), n, g, t, 0.3);
+    const WallList a = WallList::build(x.data(), y.data(), z.data(), n, g, {g.wall[0].pose_at(t), g.wall[1].pose_at(t)}, 0.3);
+    const WallList b = WallList::reference(x.data(), y.data(), z.data(), n, g, {g.wall[0].pose_at(t), g.wall[1].pose_at(t)}, 0.3);
     ASSERT_EQ(a.offsets, b.offsets) << t;
     EXPECT_EQ(a.code, b.code) << t;
     EXPECT_EQ(a.image, b.image) << t;
@@ -108,8 +108,8 @@ TEST(WallList, AnEntryKeepsItsCodeWhenItsWallParticleCrossesTheFace) {
   g.wall[1].side = 1;
   g.wall[1].plane_z = 3.0;
   const double x = 2.95, y = 0.0, z = -2.1;
-  const WallList before = WallList::build(&x, &y, &z, 1, g, 0.0, 0.3);
-  const WallList after = WallList::build(&x, &y, &z, 1, g, 0.1, 0.3);
+  const WallList before = WallList::build(&x, &y, &z, 1, g, {WallPose{0.0, 0.0}, WallPose{}}, 0.3);
+  const WallList after = WallList::build(&x, &y, &z, 1, g, {WallPose{0.1, 0.0}, WallPose{}}, 0.3);
   ASSERT_EQ(before.entries(), 1u);
   ASSERT_EQ(after.entries(), 1u);
   EXPECT_EQ(before.code[0], wall_code(0, 0));
@@ -296,6 +296,108 @@ TEST(DemWalls, AGrainDeepInAWallParticleStopsTheRunNamingIt) {
         << m;
     EXPECT_NE(m.find("initial state"), std::string::npos) << m;
   }
+}
+
+/// Records the top wall's pose and spring force after every step.
+class TopWallLog final : public core::Observer {
+ public:
+  struct Row {
+    double t, x, z, vz, spring, contact_x, contact_z;
+  };
+  void on_wall_impulse(const core::WallImpulse& w) override {
+    if (w.wall == 1)
+      rows.push_back({w.t, w.position[0], w.position[2], w.wall_velocity[2], w.spring_force,
+                      w.impulse[0] / w.dt, w.impulse[2] / w.dt});
+    else
+      bottom_z.push_back(w.impulse[2] / w.dt);
+  }
+  std::vector<Row> rows;
+  std::vector<double> bottom_z;
+};
+
+/// Makes the top wall of `sc` a loaded, spring-driven one (SI inputs).
+void load_top_wall(core::Scene& sc, double mass_grains, double load_weights, double load_newton,
+                   double k_si) {
+  auto& w = std::get<core::Walls>(sc.boundary);
+  w.top_drive = core::WallDrive::kLoad;
+  w.top_mass = mass_grains * sc.particles.mass;
+  w.top_load_weights = load_weights;
+  w.top_load = load_newton;
+  w.spring_constant = k_si;
+}
+
+TEST(DemWalls, LoadedWallWithoutContactsIsASpringMassOscillator) {
+  // No grain touches the loaded top wall (the grains rest in one layer on the bottom wall, no
+  // gravity) and its load is 0: dragged from rest by the motor at V0 through the spring, it
+  // moves as x(t) = V0 t - (V0/omega) sin(omega t), omega = sqrt(K/M), at constant height. Both
+  // integrators, at the run's dt (omega dt ~ 1e-4): measured error 2.6e-9 of V0/omega with
+  // Verlet (its O((omega dt)^2) phase error; tolerance 1e-7), 5e-12 with Dormand-Prince.
+  for (const char* integ : {"verlet", "dopri5"}) {
+    core::Scene sc = walls_scene(50, 0.05, 16.0, 0.05);
+    std::get<core::Walls>(sc.boundary).bottom_velocity = 0.0;
+    sc.dem.integrator = integ;
+    const core::UnitSystem u = core::reduced_units(sc);
+    const double mass = 20.0, omega = 30.0;  // reduced: M = 20 m, period 0.21 time units
+    load_top_wall(sc, mass, 0.0, 0.0, mass * omega * omega * u.mass / (u.time * u.time));
+    auto a = make_engine(sc, 1);
+    core::ParticleState s = a->state();
+    const double lx = s.box.length[0], ly = s.box.length[1], lz = s.box.length[2];
+    const int per_row = static_cast<int>(std::floor(lx / 1.2));
+    ASSERT_GE(per_row * static_cast<int>(std::floor(ly / 1.2)), 50);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const int ix = static_cast<int>(i) % per_row, iy = static_cast<int>(i) / per_row;
+      s.x[i] = Vec3(-0.5 * lx + 0.6 + 1.2 * ix, -0.5 * ly + 0.6 + 1.2 * iy, -0.5 * lz + 1.3);
+      s.v[i] = Vec3::Zero();
+    }
+    auto e = make_engine(sc, s);
+    TopWallLog log;
+    e->add_observer(&log);
+    const double v0 = 0.05 * u.time / u.length;
+    e->advance_to(0.3);
+    ASSERT_GT(log.rows.size(), 1000u) << integ;
+    double worst = 0.0;
+    for (const auto& r : log.rows) {
+      const double exact = v0 * r.t - v0 / omega * std::sin(omega * r.t);
+      worst = std::max(worst, std::abs(r.x - exact) / (v0 / omega));
+      EXPECT_EQ(r.z, 0.0);
+      EXPECT_EQ(r.contact_z, 0.0);
+    }
+    EXPECT_LT(worst, 1e-7) << integ;
+    const auto& last = log.rows.back();
+    const double stretch = v0 / omega * std::sin(omega * last.t);  // x_motor - x
+    EXPECT_NEAR(last.spring / (mass * omega * omega * stretch), 1.0, 1e-6) << integ;
+  }
+}
+
+TEST(DemWalls, LoadedWallRestsOnTheBedAndTheBottomCarriesLoadAndWeight) {
+  // Static balance: a top wall of 50 grain masses under a load W = 3 N m g (the paper's), its
+  // motor at rest, settles on a bed of 200 grains (e = 0.5). Over the last third of the run the
+  // bottom wall carries W + N m g and the grains push the top wall up with W, and the spring
+  // holds the wall against the grains' push along x (measured within 7e-6 of W: the residual
+  // motion of the settled bed; tolerance 1e-3).
+  core::Scene sc = walls_scene(200, 0.25, 14.0, 0.0);
+  sc.body_force = core::UniformGravity{Vec3(0.0, 0.0, -9.81)};
+  const core::UnitSystem u = core::reduced_units(sc);
+  load_top_wall(sc, 50.0, 3.0, 0.0, 50.0 * 400.0 * u.mass / (u.time * u.time));
+  auto e = make_engine(sc, 2);
+  TopWallLog log;
+  e->add_observer(&log);
+  const double g = 9.81 * u.time * u.time / u.length;
+  const double t_end = 9.0 * std::sqrt(2.0 * 10.0 / g);
+  e->advance_to(t_end);
+  const double weight = 200.0 * g, load = 3.0 * weight;
+  double top = 0.0, bottom = 0.0, balance_x = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 2 * log.rows.size() / 3; k < log.rows.size(); ++k, ++n) {
+    top += log.rows[k].contact_z;
+    bottom += log.bottom_z[k];
+    balance_x += log.rows[k].spring + log.rows[k].contact_x;
+  }
+  const double m = static_cast<double>(n);
+  EXPECT_NEAR(top / m / load, 1.0, 1e-3);  // the grains push the top wall up: +z on it
+  EXPECT_NEAR(-bottom / m / (load + weight), 1.0, 1e-3);
+  EXPECT_NEAR(balance_x / m / load, 0.0, 1e-3);
+  EXPECT_LT(log.rows.back().z, -1.0);  // it came down onto the bed
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "sim/core/observables/wall_stress.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "sim/core/constants.hpp"
@@ -11,8 +13,12 @@ constexpr const char* kWall[2] = {"bottom", "top"};
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 }  // namespace
 
-WallStress::WallStress(double bin, double area, double start)
-    : bin_(bin), area_(area), start_(start) {
+namespace {
+constexpr const char* kDrive[5] = {"top_x", "top_z", "top_vx", "top_vz", "spring_star"};
+}  // namespace
+
+WallStress::WallStress(double bin, double area, double start, bool driven)
+    : bin_(bin), area_(area), start_(start), driven_(driven) {
   if (!(bin > 0.0) || !(area > 0.0))
     throw std::invalid_argument("wall stress: bin and area must be > 0");
   series_["t"];
@@ -22,6 +28,8 @@ WallStress::WallStress(double bin, double area, double start)
   }
   series_["power_in"];
   series_["dissipation"];
+  if (driven_)
+    for (const char* k : kDrive) series_[k];
 }
 
 void WallStress::on_collision(const CollisionRecord& c) {
@@ -42,6 +50,12 @@ void WallStress::on_wall_impulse(const WallImpulse& c) {
   impulse_[w] += c.impulse;
   count_[w] += static_cast<double>(c.new_contacts);
   power_in_ += -c.impulse.dot(c.wall_velocity);
+  if (driven_ && c.driven) {
+    const double v[5] = {c.position[0], c.position[2], c.wall_velocity[0], c.wall_velocity[2],
+                         c.spring_force};
+    for (std::size_t k = 0; k < 5; ++k) drive_[k] += c.dt * v[k];
+    drive_[5] += c.dt;
+  }
 }
 
 void WallStress::close_bins_until(double t) {
@@ -63,6 +77,12 @@ void WallStress::close_bin() {
   series_["power_in"].push_back(power_in_ / bin_);
   series_["dissipation"].push_back(dissipated_ / bin_);
   power_in_ = dissipated_ = 0.0;
+  if (driven_) {
+    const double span = drive_[5] > 0.0 ? drive_[5] : std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t k = 0; k < 5; ++k)
+      series_[kDrive[k]].push_back(drive_[k] / span * (k == 4 ? kPi / (6.0 * area_) : 1.0));
+    drive_.fill(0.0);
+  }
   ++index_;
 }
 
@@ -74,14 +94,16 @@ std::vector<double> WallStress::open_bin_state() const {
   }
   v.push_back(power_in_);
   v.push_back(dissipated_);
+  if (driven_) v.insert(v.end(), drive_.begin(), drive_.end());
   return v;
 }
 
 void WallStress::restore(std::map<std::string, std::vector<double>> series,
                          const std::vector<double>& open) {
-  if (open.size() != 11)
+  const std::size_t want = driven_ ? 17 : 11;
+  if (open.size() != want)
     throw std::invalid_argument("wall stress: open-bin state of " + std::to_string(open.size()) +
-                                " values, expected 11");
+                                " values, expected " + std::to_string(want));
   for (const auto& [k, v] : series_)
     if (series.count(k) == 0) throw std::invalid_argument("wall stress: series " + k + " missing");
   series_ = std::move(series);
@@ -92,6 +114,7 @@ void WallStress::restore(std::map<std::string, std::vector<double>> series,
   }
   power_in_ = open[9];
   dissipated_ = open[10];
+  if (driven_) std::copy(open.begin() + 11, open.end(), drive_.begin());
 }
 
 }  // namespace granular::core::observables

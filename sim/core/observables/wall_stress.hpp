@@ -28,7 +28,11 @@ class WallStress : public Observer {
   /// @param bin    bin width (reduced time, > 0); bins are [start + k bin, start + (k+1) bin)
   /// @param area   wall area Lx Ly (reduced)
   /// @param start  time of the first bin's start (production start); earlier collisions ignored
-  WallStress(double bin, double area, double start);
+  /// @param driven  the top wall is loaded and spring-driven (DEM): the series also hold its
+  ///                 time-averaged displacement (top_x, top_z), velocity (top_vx, top_vz) and
+  ///                 spring force as a stress on its face (spring_star = F_s / area * pi/6,
+  ///                 the units of P*; it balances -P_xz_top on average)
+  WallStress(double bin, double area, double start, bool driven = false);
 
   void on_collision(const CollisionRecord& c) override;
   /// DEM: the step's impulse counts like a collision's; `collisions_*` then counts the contacts
@@ -58,6 +62,8 @@ class WallStress : public Observer {
   std::array<Vec3, 2> impulse_{Vec3::Zero(), Vec3::Zero()};
   std::array<double, 2> count_{0.0, 0.0};
   double power_in_ = 0.0, dissipated_ = 0.0;
+  bool driven_ = false;
+  std::array<double, 6> drive_{};  ///< sums of dt * (x, z, v_x, v_z, F_s) and of dt
   std::map<std::string, std::vector<double>> series_;
 };
 
