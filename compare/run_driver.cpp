@@ -19,6 +19,7 @@
 #include "sim/core/interrupt.hpp"
 #include "sim/core/observables/basic_observables.hpp"
 #include "sim/core/observables/block_averager.hpp"
+#include "sim/core/observables/stick_slip.hpp"
 #include "sim/core/observables/wall_stress.hpp"
 #include "sim/core/walls.hpp"
 #include "sim/core/state_check.hpp"
@@ -212,6 +213,30 @@ nlohmann::json walls_summary(const core::Scene& scene, const core::ParticleState
         auto [m, e] = est(std::string("top.") + k, k);
         b[k] = m;
         b[std::string(k) + "_err"] = e;
+      }
+      // Stick (the spring force rising at K V0) and slip (it drops) phases, from the binned
+      // spring stress; times in time units (strain), drops in P* units.
+      const auto& wl = std::get<core::Walls>(scene.boundary);
+      const core::UnitSystem u = core::reduced_units(scene);
+      const double k_v0 = wl.spring_constant * u.time * u.time / u.mass *
+                          (wl.top_velocity * u.time / u.length) * core::kPi /
+                          (6.0 * st.box.length[0] * st.box.length[1]);
+      const auto& tt = ws.series().at("t");
+      const auto& fs = ws.series().at("spring_star");
+      if (tt.size() >= 3 && k_v0 > 0.0) {
+        const auto ph = core::observables::stick_slip_phases(tt, fs, k_v0);
+        nlohmann::json ss;
+        ss["slips"] = ph.slips;
+        ss["slip_rate_star"] = ph.slip_rate;
+        ss["stick_fraction"] = ph.stick_fraction;
+        ss["mean_stick_duration_star"] = ph.mean_stick_duration;
+        ss["mean_slip_duration_star"] = ph.mean_slip_duration;
+        ss["mean_drop_star"] = ph.mean_drop;
+        ss["max_drop_star"] = ph.max_drop;
+        ss["loading_rate_star"] = k_v0;
+        ss["slip_start_star"] = ph.slip_start;
+        ss["slip_drop_star"] = ph.drop;
+        b["stick_slip"] = ss;
       }
     }
     j[name] = b;

@@ -17,6 +17,7 @@ add_library(granular_core STATIC
   observables/wall_stress.cpp
   observables/wavelet.cpp
   observables/signal_pdf.cpp
+  observables/stick_slip.cpp
 )
 add_library(granular::core ALIAS granular_core)
 target_include_directories(granular_core PUBLIC ${PROJECT_SOURCE_DIR})
