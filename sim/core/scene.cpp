@@ -85,7 +85,7 @@ void validate_walls(const Scene& s, const Walls& w) {
     require(L_box[d] >= 4.0, "particles.count", static_cast<double>(s.particles.count),
             "gives a box edge of " + format_value(L_box[d]) +
                 " sigma between these walls; the engines need at least 4 sigma per edge");
-  if (s.initial.placement == Placement::kFccMelt) {
+  if (s.initial.placement == Placement::kFccMelt && s.initial.from.empty()) {
     // The lattice fills the slab that keeps every centre clear of the wall particles.
     const double clear = 0.5 * (1.0 + w.diameter / sigma) + w.jitter_z / sigma;
     const double h = L_box[2] - 2.0 * clear;
@@ -282,7 +282,9 @@ void validate(const Scene& s) {
             "inelastically otherwise); e.g. tc = " + format_value(0.01 * tu) +
                 " s, 0.01 time units");
 
-  if (init.placement == Placement::kFccMelt && !s.bounded()) {
+  if (!init.from.empty()) {
+    // A hand-over (initial.from, io/handover.hpp): the placement keys are not used.
+  } else if (init.placement == Placement::kFccMelt && !s.bounded()) {
     const double phi_max = fcc_layout(p.count, p.box_aspect).max_solid_fraction;
     require(p.solid_fraction <= phi_max, "particles.solid_fraction", p.solid_fraction,
             "the FCC-melt initial state reaches at most " + format_value(phi_max) +

@@ -5,6 +5,8 @@
 // mismatch, and a state that overlaps the walls naming the particles.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <string>
 
@@ -102,6 +104,42 @@ TEST_F(Handover, ConvertsVelocitiesAndStartsSpinsOfRoughGrains) {
   }
   EXPECT_EQ(s.box.flow_offset, 0.0);
   EXPECT_EQ(s.box.shear_rate, 1.0);
+}
+
+TEST_F(Handover, HardSpheresThenDemBetweenWallsUnderALoadedWall) {
+  // The paper's sequence (Sec. IV B): a hard-sphere run orders the grains, and the DEM engine
+  // with friction continues from its checkpoint, here under a loaded, spring-driven top wall.
+  // The touching hard spheres start with no overlap (no error); the grains press on both walls
+  // at once (no gravity in this scene: the sheared fluid's pressure), and the loaded wall's
+  // spring stress is reported.
+  const std::string src = run(fig12(0.5), "hard");
+  const core::Scene dem = fig12(0.004, {{"engine", "\"dem\""},
+                                        {"initial.from", '"' + src + '"'},
+                                        {"dem.normal_model", "\"hertz\""},
+                                        {"dem.hertz_damping", "\"restitution\""},
+                                        {"dem.tangential_model", "\"mindlin\""},
+                                        {"dem.mu", "0.4"},
+                                        {"dem.integrator", "\"verlet\""},
+                                        {"dem.rtol", "0"},
+                                        {"output.sample_interval_strain", "0.001"},
+                                        {"output.wall_stress_interval_strain", "0.0005"},
+                                        {"boundary.top_wall", "\"load\""},
+                                        {"boundary.top_mass", "\"0.1 kg\""},
+                                        {"boundary.top_load", "\"1 N\""},
+                                        {"boundary.spring_constant", "\"1000 N/m\""}});
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = (dir_ / "dem").string();
+  const RunResult r = run_scene(dem, o);
+  const auto j = nlohmann::json::parse(r.summary_json);
+  EXPECT_EQ(j.at("engine"), "dem");
+  EXPECT_GT(j.at("contact_number").get<double>(), 0.0);
+  EXPECT_GT(j.at("wall_collisions").get<double>(), 10.0);
+  EXPECT_GT(j.at("walls").at("bottom").at("P_zz_star").get<double>(), 0.0);
+  EXPECT_GT(j.at("walls").at("top").at("P_zz_star").get<double>(), 0.0);
+  EXPECT_TRUE(j.at("walls").at("top").contains("spring_star"));
+  const io::CheckpointData ck = io::read_checkpoint(o.out_dir + "/checkpoint.h5");
+  EXPECT_EQ(ck.state.size(), 2000u);
 }
 
 TEST_F(Handover, RefusesASourceThatDoesNotFitAndNamesIt) {
