@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sim/core/constants.hpp"
+#include "sim/core/engine.hpp"
 #include "theory/diffusion.hpp"
 #include "theory/gaussian_closure.hpp"
 #include "theory/radial_distribution.hpp"
@@ -199,7 +201,8 @@ const std::vector<std::string>& theory_function_names() {
       "T_star_gaussian_closure", "P_star_xz_gaussian_closure",
       "pressure_star_gaussian_closure", "D_star_z_seed",
       "D_star_z_grad",        "mean_free_time_enskog",
-      "half_vorticity",       "Q6_sqrtNb_uncorrelated"};
+      "half_vorticity",       "Q6_sqrtNb_uncorrelated",
+      "wall_normal_stress_balance"};
   return kNames;
 }
 
@@ -213,6 +216,28 @@ TheoryEvaluation evaluate_theory(const TheoryReference& ref, const core::Scene& 
     args.finish();
     out.value.value = 0.5;
     out.note = "<omega_y> = (1/2) dU_x/dz = gamma_dot/2 (kinematics of rotation with the flow)";
+    return out;
+  }
+  if (f == "wall_normal_stress_balance") {
+    // Momentum balance along z between walls, for time averages of a steady state: the top
+    // wall carries its load W, the bottom wall W plus the grains' weight N m g; as a stress on
+    // the face, P*_zz = F / (Lx Ly) * pi/6 in the run's reduced units.
+    const std::string wall = args.get("wall", "bottom");
+    args.finish();
+    const auto* w = std::get_if<core::Walls>(&scene.boundary);
+    if (w == nullptr) throw std::invalid_argument(f + ": the scene has no walls");
+    if (wall != "bottom" && wall != "top") throw std::invalid_argument(f + ": wall is bottom or top");
+    const core::UnitSystem u = core::reduced_units(scene);
+    const core::Vec3 L = scene.box_lengths() / u.length;
+    const double n = static_cast<double>(scene.particles.count);
+    const double g = -scene.gravity()[2] * u.time * u.time / u.length;  // reduced, along -z
+    double load = 0.0;
+    if (w->top_loaded())
+      load = w->top_load_weights != 0.0 ? w->top_load_weights * n * g
+                                        : w->top_load * u.time * u.time / (u.mass * u.length);
+    const double force = wall == "top" ? load : load + n * g;
+    out.value.value = force / (L[0] * L[1]) * core::kPi / 6.0;
+    out.note = wall == "top" ? "P*_zz(top) = W / A (pi/6): the load" : "P*_zz(bottom) = (W + N m g) / A (pi/6)";
     return out;
   }
   if (f == "Q6_sqrtNb_uncorrelated") {
