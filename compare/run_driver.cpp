@@ -216,11 +216,7 @@ nlohmann::json walls_summary(const core::Scene& scene, const core::ParticleState
       }
       // Stick (the spring force rising at K V0) and slip (it drops) phases, from the binned
       // spring stress; times in time units (strain), drops in P* units.
-      const auto& wl = std::get<core::Walls>(scene.boundary);
-      const core::UnitSystem u = core::reduced_units(scene);
-      const double k_v0 = wl.spring_constant * u.time * u.time / u.mass *
-                          (wl.top_velocity * u.time / u.length) * core::kPi /
-                          (6.0 * st.box.length[0] * st.box.length[1]);
+      const double k_v0 = core::spring_stress_rate(scene);
       const auto& tt = ws.series().at("t");
       const auto& fs = ws.series().at("spring_star");
       if (tt.size() >= 3 && k_v0 > 0.0) {

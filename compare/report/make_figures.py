@@ -205,6 +205,33 @@ def bounded_wall_signal(bounded, save):
     save(fig, "fig14_wall_stress.png")
 
 
+def bounded_stick_slip(bounded, save):
+    """Fig. 20 (DEM stage): a loaded, spring-driven top wall's spring stress and the bottom
+    wall's P*_zz against t*, with the slip phases found in the spring force shaded."""
+    runs = [(k, r) for k, r in runs_with(bounded, "wall_signal")
+            if "spring_star" in r["arrays"]["wall_signal"]]
+    if not runs:
+        return
+    fig, axes = plt.subplots(len(runs), 1, figsize=(12, 3.6 * len(runs)), squeeze=False)
+    for ax, (key, r) in zip(axes[:, 0], runs):
+        w = r["arrays"]["wall_signal"]
+        ax.plot(w["t"], w["spring_star"], "-", lw=0.8, color="C0", label="spring stress (top wall)")
+        ax.plot(w["t"], [-v for v in w["P_xz_top"]], "-", lw=0.5, color="C1",
+                label="-P*_xz on the top wall")
+        ax2 = ax.twinx()
+        ax2.plot(w["t"], w["P_zz_bottom"], "-", lw=0.5, color="C2")
+        ax2.set_ylabel("P*_zz, bottom wall", color="C2")
+        for a, b in zip(w.get("slip_start", []), w.get("slip_end", [])):
+            ax.axvspan(a, b, color="0.85", lw=0)
+        ax.axvline(w["production_start"], color="k", lw=0.5, ls="--")
+        ax.set_xlabel("t* (grey: slips of the spring force; dashed: production starts)")
+        ax.set_ylabel("stress, P* units")
+        ax.set_title("%s: %d slips" % (run_label(r), len(w.get("slip_start", []))), fontsize=8)
+        ax.legend(fontsize=6, loc="upper left")
+    fig.suptitle("Fig. 20: stick-slip of the loaded, spring-driven top wall")
+    save(fig, "fig20_stick_slip.png")
+
+
 def bounded_projections(bounded, save):
     """Figs. 12 and 14: the grains' final positions projected on the y-z plane."""
     runs = runs_with(bounded, "yz_projection")
@@ -279,7 +306,7 @@ def bounded_stress_cwt(bounded, save):
 def bounded_figures(bounded, save):
     """The Sec. IV figures of the runs between walls."""
     for draw in (bounded_profiles, bounded_light_profiles, bounded_structure, bounded_wall_signal,
-                 bounded_projections, bounded_stress_pdf, bounded_stress_cwt):
+                 bounded_stick_slip, bounded_projections, bounded_stress_pdf, bounded_stress_cwt):
         draw(bounded, save)
 
 

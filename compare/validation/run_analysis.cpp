@@ -15,6 +15,7 @@
 #include "sim/core/observables/mixing.hpp"
 #include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
+#include "sim/core/observables/stick_slip.hpp"
 #include "sim/core/observables/wall_stress.hpp"
 #include "sim/core/walls.hpp"
 #include "theory/diffusion.hpp"
@@ -120,7 +121,10 @@ class CentreDensityObserver : public core::Observer {
 /// positions for the yz projections of Figs. 12 and 14.
 class WallSignalObserver : public core::Observer {
  public:
-  WallSignalObserver(double bin, double area) : stress_(bin, area, 0.0) {}
+  /// @param k_v0  a loaded, spring-driven top wall's loading rate K V0 as a stress rate (in the
+  ///               spring_star series' units per time unit); 0 for walls at fixed speeds
+  WallSignalObserver(double bin, double area, double k_v0)
+      : stress_(bin, area, 0.0, k_v0 > 0.0), k_v0_(k_v0) {}
   void on_collision(const core::CollisionRecord& c) override { stress_.on_collision(c); }
   void on_wall_impulse(const core::WallImpulse& w) override { stress_.on_wall_impulse(w); }
   void on_sample(const core::Sample& s) override { stress_.close_bins_until(s.state.time); }
@@ -137,7 +141,9 @@ class WallSignalObserver : public core::Observer {
     const std::size_t n = series.at("t").size();
     const std::size_t group = std::max<std::size_t>(1, (n + max_points - 1) / max_points);
     json j = {{"bin", stress_.bin() * static_cast<double>(group)}};
-    for (const char* k : {"t", "P_zz_bottom", "P_zz_top", "P_xz_bottom", "P_xz_top"}) {
+    for (const char* k :
+         {"t", "P_zz_bottom", "P_zz_top", "P_xz_bottom", "P_xz_top", "spring_star"}) {
+      if (series.count(k) == 0) continue;  // spring_star: a loaded top wall only
       const auto& v = series.at(k);
       std::vector<double> out;
       for (std::size_t a = 0; a + group <= n; a += group) {
@@ -146,6 +152,13 @@ class WallSignalObserver : public core::Observer {
         out.push_back(sum / static_cast<double>(group));
       }
       j[k] = out;
+    }
+    if (k_v0_ > 0.0 && n >= 3) {
+      // The stick-slip phases of the spring force, at the bins' full resolution.
+      const auto ph = core::observables::stick_slip_phases(series.at("t"), series.at("spring_star"), k_v0_);
+      j["slip_start"] = ph.slip_start;
+      j["slip_end"] = ph.slip_end;
+      j["slip_drop"] = ph.drop;
     }
     return j;
   }
@@ -173,6 +186,7 @@ class WallSignalObserver : public core::Observer {
 
  private:
   core::observables::WallStress stress_;
+  double k_v0_ = 0.0;
   std::vector<std::array<double, 2>> final_yz_;
 };
 
@@ -280,7 +294,8 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
     const double bin = scene.output.wall_stress_interval > 0.0
                            ? scene.output.wall_stress_interval / u.time
                            : m.dt_sample;
-    m.wall_signal = std::make_unique<WallSignalObserver>(bin, m.box.length[0] * m.box.length[1]);
+    m.wall_signal = std::make_unique<WallSignalObserver>(bin, m.box.length[0] * m.box.length[1],
+                                                         core::spring_stress_rate(scene));
   }
 }
 

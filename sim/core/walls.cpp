@@ -71,6 +71,16 @@ std::vector<Wall> make_walls(const Scene& scene) {
   return walls;
 }
 
+double spring_stress_rate(const Scene& scene) {
+  const auto* w = std::get_if<Walls>(&scene.boundary);
+  if (w == nullptr || !w->top_loaded()) return 0.0;
+  const UnitSystem u = reduced_units(scene);
+  const Vec3 L = scene.box_lengths() / u.length;
+  const double k = w->spring_constant * u.time * u.time / u.mass;
+  const double v0 = w->top_velocity * u.time / u.length;
+  return k * v0 * kPi / (6.0 * L[0] * L[1]);
+}
+
 double bounded_solid_fraction(std::size_t n, const std::vector<Wall>& walls, const Vec3& L) {
   double v = static_cast<double>(n) * kPi / 6.0;
   for (const auto& w : walls) v += w.wall_volume();

@@ -56,6 +56,11 @@ struct Wall {
 /// bottom first; empty for the other boundaries. Seeded by the scene's seed.
 [[nodiscard]] std::vector<Wall> make_walls(const Scene& scene);
 
+/// A loaded, spring-driven top wall's loading rate K V0 as a rate of its spring stress (the
+/// spring force over the face Lx Ly, times pi/6: P* units per reduced time unit), the rate at
+/// which the stress grows while the wall sticks; 0 for a wall at a fixed speed.
+[[nodiscard]] double spring_stress_rate(const Scene& scene);
+
 /// Solid fraction of a bounded box counting the wall particles' hemispheres (see Walls), for
 /// n grains of diameter 1 in a box of edges L (reduced).
 [[nodiscard]] double bounded_solid_fraction(std::size_t n, const std::vector<Wall>& walls,

@@ -41,9 +41,10 @@ TEST(StickSlip, SawtoothGivesItsPhases) {
 }
 
 TEST(StickSlip, NoiseBelowTheThresholdAddsNoSlips) {
-  // Noise of 0.2 K V0 dt per sample. A false slip needs an increment below -K V0 dt during a
-  // stick, a 7 sigma fall of the difference of two samples (sigma = 0.28 K V0 dt): none in 900
-  // stick intervals. The ten real slips (drops of 0.9) are all found.
+  // Noise of 0.2 K V0 dt per sample. During a stick an interval falls only when the noise
+  // difference (sigma = 0.28 K V0 dt) beats the rise K V0 dt, a 3.5 sigma event (a few in 900
+  // intervals), and such a fall drops far less than the 3 K V0 dt a slip needs. The ten real
+  // slips (drops of 0.9, give or take the noise) are all found.
   std::vector<double> t, f;
   sawtooth(10, 0.2 * 0.01, t, f);
   const StickSlipPhases p = stick_slip_phases(t, f, 1.0);
@@ -51,6 +52,7 @@ TEST(StickSlip, NoiseBelowTheThresholdAddsNoSlips) {
   for (const double d : p.drop) big += d > 0.5;
   EXPECT_EQ(big, 10u);
   EXPECT_EQ(p.slips, 10u);
+  EXPECT_NEAR(p.mean_drop, 0.9, 0.01);
 }
 
 TEST(StickSlip, SteadySlideHasNoStickOrSlip) {

@@ -14,13 +14,14 @@ StickSlipPhases stick_slip_phases(const std::vector<double>& t, const std::vecto
     throw std::invalid_argument("stick-slip: the loading rate K V0 must be > 0");
   for (std::size_t k = 1; k < t.size(); ++k)
     if (!(t[k] > t[k - 1])) throw std::invalid_argument("stick-slip: times must increase");
-  enum Kind { kOther, kStick, kSlip };
+  enum Kind { kOther, kStick, kFall };
   const std::size_t m = t.size() - 1;
+  const double min_drop = o.drop_threshold * k_v0 * (t.back() - t.front()) / static_cast<double>(m);
   std::vector<Kind> kind(m, kOther);
   for (std::size_t k = 0; k < m; ++k) {
     const double dt = t[k + 1] - t[k], df = f[k + 1] - f[k];
     if (df >= o.stick_fraction * k_v0 * dt) kind[k] = kStick;
-    else if (-df > o.drop_threshold * k_v0 * dt) kind[k] = kSlip;
+    else if (df < 0.0) kind[k] = kFall;
   }
   StickSlipPhases out;
   double stick_time = 0.0, slip_time = 0.0;
@@ -32,7 +33,7 @@ StickSlipPhases stick_slip_phases(const std::vector<double>& t, const std::vecto
     if (kind[k] == kStick) {
       stick_time += span;
       ++sticks;
-    } else if (kind[k] == kSlip) {
+    } else if (kind[k] == kFall && f[k] - f[e] > min_drop) {
       slip_time += span;
       out.slip_start.push_back(t[k]);
       out.slip_end.push_back(t[e]);

@@ -6,11 +6,11 @@
 ///
 /// The signal's increments are classified per sample interval:
 ///  - stick: F grows at least at `stick_fraction` (default 1/2) of K V0;
-///  - slip: F falls by more than `drop_threshold` of the typical stick rise (K V0 dt), so that
-///    noise around a steady slide is not counted.
-/// A slip event is a maximal run of slip intervals. Its force drop is the fall of F from the run's
-/// first to its last sample, and its duration is the run's span. The stick phases are the
-/// maximal runs of stick intervals between them.
+///  - slip: a maximal run of intervals in which F falls, whose whole drop exceeds
+///    `drop_threshold` (default 3) times K V0 times the mean sample interval, so that noise
+///    around a steady slide is not counted.
+/// A slip's force drop is the fall of F from the run's first to its last sample, and its
+/// duration is the run's span. The stick phases are the maximal runs of stick intervals.
 #include <cstddef>
 #include <vector>
 
@@ -18,7 +18,7 @@ namespace granular::core::observables {
 
 struct StickSlipOptions {
   double stick_fraction = 0.5;  ///< stick: dF/dt >= this * K V0
-  double drop_threshold = 1.0;  ///< slip: a fall of more than this * K V0 dt per interval
+  double drop_threshold = 3.0;  ///< slip: a fall of more than this * K V0 * mean interval
 };
 
 struct StickSlipPhases {
