@@ -494,22 +494,8 @@ class Engine final : public DemEngine {
     std::vector<std::uint8_t> act(np, 0);
     std::vector<double> damp(np, 0.0);
     std::vector<double> xi(kSpring ? 3 * np : 0, 0.0);
-    const std::size_t op = list_.pairs();
-    if (!list_.offsets.empty()) {
-      for (std::size_t i = 0; i < n; ++i) {
-        auto a = list_.offsets[i];
-        const auto ae = list_.offsets[i + 1];
-        for (auto p = fresh.offsets[i]; p < fresh.offsets[i + 1]; ++p) {
-          while (a < ae && list_.partner[a] < fresh.partner[p]) ++a;
-          if (a < ae && list_.partner[a] == fresh.partner[p] && active_[a]) {
-            act[p] = 1;
-            damp[p] = damping_[a];
-            if constexpr (kSpring)
-              for (int d = 0; d < 3; ++d) xi[d * np + p] = y_[9 * n + d * op + a];
-          }
-        }
-      }
-    }
+    carry_history(n, list_.offsets, list_.partner, active_, damping_, y_.data() + 9 * n,
+                  fresh.offsets, fresh.partner, act, damp, xi);
     std::vector<double> wxi;
     if (bounded_) rebuild_wall_list(wxi);
     std::array<double, kWallDofs> dofs{};
@@ -528,6 +514,35 @@ class Engine final : public DemEngine {
     partition_rows();
   }
 
+  /// Carries the contact history of an old list (CSR rows of keys sorted within each row: pair
+  /// partners, or wall codes) over to a fresh list of the same rows: an entry whose key is in
+  /// the same row of the old list, in contact there, keeps its flag, damping and spring (SoA,
+  /// 3 x entries; old_xi holds the old list's springs).
+  template <class Key>
+  static void carry_history(std::size_t n, const std::vector<std::int64_t>& old_offsets,
+                            const std::vector<Key>& old_keys,
+                            const std::vector<std::uint8_t>& old_active,
+                            const std::vector<double>& old_damping, const double* old_xi,
+                            const std::vector<std::int64_t>& offsets, const std::vector<Key>& keys,
+                            std::vector<std::uint8_t>& active, std::vector<double>& damping,
+                            std::vector<double>& xi) {
+    if (old_offsets.empty()) return;
+    const std::size_t oe = old_keys.size(), ne = keys.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      auto a = old_offsets[i];
+      const auto ae = old_offsets[i + 1];
+      for (auto p = offsets[i]; p < offsets[i + 1]; ++p) {
+        while (a < ae && old_keys[a] < keys[p]) ++a;
+        if (a < ae && old_keys[a] == keys[p] && old_active[a]) {
+          active[p] = 1;
+          damping[p] = old_damping[a];
+          if constexpr (kSpring)
+            for (std::size_t d = 0; d < 3; ++d) xi[d * ne + p] = old_xi[d * oe + a];
+        }
+      }
+    }
+  }
+
   /// Offset of the wall contacts' springs in y (after the pair springs).
   [[nodiscard]] std::size_t wall_xi_offset() const {
     return 9 * n_ + (kSpring ? 3 * list_.pairs() : 0);
@@ -541,26 +556,12 @@ class Engine final : public DemEngine {
     const double* y = y_.data();
     const std::array<WallPose, 2> now = {pose(0, time_, y), pose(1, time_, y)};
     WallList fresh = WallList::build(y, y + n, y + 2 * n, n, walls_, now, set_.skin);
-    const std::size_t ne = fresh.entries(), oe = wlist_.entries();
+    const std::size_t ne = fresh.entries();
     std::vector<std::uint8_t> act(ne, 0);
     std::vector<double> damp(ne, 0.0);
     wxi.assign(kSpring ? 3 * ne : 0, 0.0);
-    const double* old_xi = y + wall_xi_offset();
-    if (!wlist_.offsets.empty()) {
-      for (std::size_t i = 0; i < n; ++i) {
-        auto a = wlist_.offsets[i];
-        const auto ae = wlist_.offsets[i + 1];
-        for (auto p = fresh.offsets[i]; p < fresh.offsets[i + 1]; ++p) {
-          while (a < ae && wlist_.code[a] < fresh.code[p]) ++a;
-          if (a < ae && wlist_.code[a] == fresh.code[p] && wactive_[a]) {
-            act[p] = 1;
-            damp[p] = wdamp_[a];
-            if constexpr (kSpring)
-              for (int d = 0; d < 3; ++d) wxi[d * ne + p] = old_xi[d * oe + a];
-          }
-        }
-      }
-    }
+    carry_history(n, wlist_.offsets, wlist_.code, wactive_, wdamp_, y + wall_xi_offset(),
+                  fresh.offsets, fresh.code, act, damp, wxi);
     wlist_ = std::move(fresh);
     wactive_ = std::move(act);
     wdamp_ = std::move(damp);

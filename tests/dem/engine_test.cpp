@@ -16,6 +16,7 @@
 #include "sim/dem/initial_state.hpp"
 #include "sim/dem/make_engine.hpp"
 #include "sim/dem/neighbour_list.hpp"
+#include "tests/dem/restart_check.hpp"
 
 namespace granular::dem {
 namespace {
@@ -203,35 +204,14 @@ core::Scene sheared_packing(std::int64_t n, const char* normal, const char* tang
   return sc;
 }
 
-bool bitwise_equal(const core::ParticleState& a, const core::ParticleState& b) {
-  if (a.size() != b.size() || a.time != b.time || a.box.le_offset != b.box.le_offset) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (a.x[i] != b.x[i] || a.v[i] != b.v[i] || a.omega[i] != b.omega[i] || a.image[i] != b.image[i])
-      return false;
-  return true;
-}
+using testing::bitwise_equal;
 
 TEST(DemEngine, RestartIsBitExact) {
   for (const char* integ : {"verlet", "dopri5", "verlet_restitution"}) {
     const bool constant_e = std::string(integ) == "verlet_restitution";
     const core::Scene sc = sheared_packing(400, constant_e ? "hertz_restitution" : "hertz",
                                            "mindlin", constant_e ? "verlet" : integ);
-    auto a = make_engine(sc, 11);
-    const double dt = dynamic_cast<DemEngine&>(*a).time_step();
-    const double t1 = 300 * dt, t2 = 700 * dt;
-    // The uninterrupted run makes the same advance_to calls (the driver samples at t1 and the
-    // checkpoint is written there): advance_to snaps the clock to t1 in both runs.
-    a->advance_to(t1);
-    a->advance_to(t2);
-    auto b = make_engine(sc, 11);
-    b->advance_to(t1);
-    const core::ParticleState mid = b->state();
-    const core::RestartExtra extra = b->restart_extra();
-    auto c = make_engine(sc, 99);  // different initial state, replaced by restore
-    c->restore(mid, extra);
-    c->advance_to(t2);
-    EXPECT_TRUE(bitwise_equal(a->state(), c->state())) << integ;
-    EXPECT_EQ(a->counters().collisions, c->counters().collisions) << integ;
+    (void)testing::expect_restart_bit_exact(sc, 300, 700, integ);
   }
 }
 

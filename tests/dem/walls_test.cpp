@@ -14,6 +14,7 @@
 #include "sim/dem/engine.hpp"
 #include "sim/dem/make_engine.hpp"
 #include "sim/dem/wall_list.hpp"
+#include "tests/dem/restart_check.hpp"
 
 namespace granular::dem {
 namespace {
@@ -219,13 +220,7 @@ TEST(DemWalls, ContactHistorySurvivesTheWallsCrossingThePeriodicFaces) {
   EXPECT_LT(dmax, 1e-6);
 }
 
-bool bitwise_equal(const core::ParticleState& a, const core::ParticleState& b) {
-  if (a.size() != b.size() || a.time != b.time) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (a.x[i] != b.x[i] || a.v[i] != b.v[i] || a.omega[i] != b.omega[i] || a.image[i] != b.image[i])
-      return false;
-  return true;
-}
+using testing::bitwise_equal;
 
 TEST(DemWalls, RestartIsBitExactAndThreadsReproduce) {
   for (const char* integ : {"verlet", "dopri5"}) {
@@ -234,21 +229,9 @@ TEST(DemWalls, RestartIsBitExactAndThreadsReproduce) {
     sc.dem.mu = 0.4;
     sc.dem.integrator = integ;
     sc.body_force = core::UniformGravity{Vec3(0.0, 0.0, -9.81)};
-    auto a = make_engine(sc, 11);
-    const double dt = dynamic_cast<DemEngine&>(*a).time_step();
-    const double t1 = 2000 * dt, t2 = 3000 * dt;
-    a->advance_to(t1);
-    a->advance_to(t2);
-    auto b = make_engine(sc, 11);
-    b->advance_to(t1);
-    const core::ParticleState mid = b->state();
-    const core::RestartExtra extra = b->restart_extra();
-    auto c = make_engine(sc, 99);
-    c->restore(mid, extra);
-    c->advance_to(t2);
-    EXPECT_TRUE(bitwise_equal(a->state(), c->state())) << integ;
-    EXPECT_EQ(a->counters().wall_collisions, c->counters().wall_collisions) << integ;
+    const auto a = testing::expect_restart_bit_exact(sc, 2000, 3000, integ);
     EXPECT_GT(a->counters().wall_collisions, 20) << integ;
+    const double t2 = a->time();
     if (std::string(integ) != "verlet") continue;
     sc.dem.threads = 2;
     auto p = make_engine(sc, 11), q = make_engine(sc, 11);
