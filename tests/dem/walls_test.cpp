@@ -285,12 +285,12 @@ TEST(DemWalls, AGrainDeepInAWallParticleStopsTheRunNamingIt) {
 class TopWallLog final : public core::Observer {
  public:
   struct Row {
-    double t, x, z, vz, spring, contact_x, contact_z;
+    double t, x, z, vx, vz, spring, contact_x, contact_z;
   };
   void on_wall_impulse(const core::WallImpulse& w) override {
     if (w.wall == 1)
-      rows.push_back({w.t, w.position[0], w.position[2], w.wall_velocity[2], w.spring_force,
-                      w.impulse[0] / w.dt, w.impulse[2] / w.dt});
+      rows.push_back({w.t, w.position[0], w.position[2], w.wall_velocity[0], w.wall_velocity[2],
+                      w.spring_force, w.impulse[0] / w.dt, w.impulse[2] / w.dt});
     else
       bottom_z.push_back(w.impulse[2] / w.dt);
   }
@@ -381,6 +381,45 @@ TEST(DemWalls, LoadedWallRestsOnTheBedAndTheBottomCarriesLoadAndWeight) {
   EXPECT_NEAR(-bottom / m / (load + weight), 1.0, 1e-3);
   EXPECT_NEAR(balance_x / m / load, 0.0, 1e-3);
   EXPECT_LT(log.rows.back().z, -1.0);  // it came down onto the bed
+}
+
+TEST(DemWalls, LoadedWallConservesEnergyWithElasticFrictionlessContacts) {
+  // e = 1, mu = 0, gravity, the motor at rest: the grains' kinetic and gravitational energy,
+  // the contacts' elastic energy (walls included), the loaded wall's kinetic energy, the load's
+  // potential W z and the spring's K (x_motor - x)^2 / 2 add up to a constant, to the Verlet
+  // error at the run's dt: measured 1.3e-5 of the initial kinetic energy over 40000 steps, in
+  // which the wall falls 3.2 sigma onto the gas and W z alone changes by five times that energy.
+  core::Scene sc = walls_scene(150, 0.15, 10.0, 0.0);
+  sc.dem.hertz_damping = "impact_velocity";
+  sc.dem.hertz_gn_a1 = 0.0;
+  sc.dem.hertz_gn_a2 = 0.0;
+  sc.body_force = core::UniformGravity{Vec3(0.0, 0.0, -9.81)};
+  const core::UnitSystem u = core::reduced_units(sc);
+  const double mass = 30.0, k = 30.0 * 400.0;  // reduced: period 0.31 time units
+  load_top_wall(sc, mass, 0.5, 0.0, k * u.mass / (u.time * u.time));
+  auto e = make_engine(sc, 6);
+  auto& d = dynamic_cast<DemEngine&>(*e);
+  TopWallLog log;
+  e->add_observer(&log);
+  const double g = 9.81 * u.time * u.time / u.length;
+  const double load = 0.5 * 150.0 * g;
+  const double x0 = e->state().box.wall_shift_x[1];
+  auto energy = [&](double x, double z, double vx, double vz) {
+    double k_grains = 0.0;
+    for (std::size_t i = 0; i < e->state().size(); ++i)
+      k_grains += 0.5 * e->state().v[i].squaredNorm() + g * e->state().x[i][2];
+    return k_grains + d.elastic_energy() + 0.5 * mass * (vx * vx + vz * vz) + load * z +
+           0.5 * k * (x0 - x) * (x0 - x);
+  };
+  double kinetic0 = 0.0;
+  for (const auto& v : e->state().v) kinetic0 += 0.5 * v.squaredNorm();
+  const double e0 = energy(x0, 0.0, 0.0, 0.0);
+  e->advance_to(40000 * d.time_step());
+  const auto& last = log.rows.back();
+  ASSERT_NEAR(last.t, e->time(), 1e-9);  // the last step (advance_to snaps the clock)
+  EXPECT_LT(last.z, -1.0);  // it came down onto the gas
+  EXPECT_GT(e->counters().wall_collisions, 100);
+  EXPECT_NEAR((energy(last.x, last.z, last.vx, last.vz) - e0) / kinetic0, 0.0, 1e-4);
 }
 
 }  // namespace
