@@ -82,6 +82,9 @@ core::ParticleState handover_state(const core::Scene& target, const std::string&
       mismatch(path, "its box edge " + std::to_string(d) + " is " +
                          core::format_value(ck.state.box.length[d]) + " sigma, the scene's " +
                          core::format_value(lt[d]) + " sigma (the same N, phi and box keys give the same box)");
+  if (const auto* w = std::get_if<core::Walls>(&source.boundary); w && w->top_loaded())
+    mismatch(path, "its top wall was loaded and spring-driven: where it stood is the engine's "
+                   "state, not the scene's, and cannot be carried over yet");
   if (!source.bounded() && ck.state.box.le_offset != 0.0)
     mismatch(path, "a Lees-Edwards state with image offset " +
                        core::format_value(ck.state.box.le_offset) +

@@ -16,7 +16,8 @@
 /// Spins start at 0 when the source has none; a smooth run drops them. Image counters restart
 /// at 0 (displacements count from the hand-over).
 ///
-/// Not supported: a sheared Lees-Edwards source whose image offset is not 0 (the engines start
+/// Not supported: a source whose top wall was loaded and spring-driven (its position is the
+/// engine's state); a sheared Lees-Edwards source whose image offset is not 0 (the engines start
 /// the offset at 0; carrying it over needs the same shift as the walls and is not built yet).
 ///
 /// For the event-driven engine the state must be free of overlaps (grain pairs and grains

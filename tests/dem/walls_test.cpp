@@ -222,6 +222,9 @@ TEST(DemWalls, ContactHistorySurvivesTheWallsCrossingThePeriodicFaces) {
 
 using testing::bitwise_equal;
 
+void load_top_wall(core::Scene& sc, double mass_grains, double load_weights, double load_newton,
+                   double k_si);
+
 TEST(DemWalls, RestartIsBitExactAndThreadsReproduce) {
   for (const char* integ : {"verlet", "dopri5"}) {
     core::Scene sc = walls_scene(250, 0.4, 8.0, 0.2);
@@ -231,6 +234,12 @@ TEST(DemWalls, RestartIsBitExactAndThreadsReproduce) {
     sc.body_force = core::UniformGravity{Vec3(0.0, 0.0, -9.81)};
     const auto a = testing::expect_restart_bit_exact(sc, 2000, 3000, integ);
     EXPECT_GT(a->counters().wall_collisions, 20) << integ;
+    {  // the same with a loaded, spring-driven top wall (its state is in the restart data)
+      core::Scene loaded = sc;
+      const core::UnitSystem u = core::reduced_units(sc);
+      load_top_wall(loaded, 50.0, 1.0, 0.0, 50.0 * 400.0 * u.mass / (u.time * u.time));
+      (void)testing::expect_restart_bit_exact(loaded, 2000, 3000, std::string(integ) + " loaded");
+    }
     const double t2 = a->time();
     if (std::string(integ) != "verlet") continue;
     sc.dem.threads = 2;
