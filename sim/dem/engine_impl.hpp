@@ -762,13 +762,15 @@ class Engine final : public DemEngine {
     return m;
   }
   [[nodiscard]] bool list_invalid(double dmax, double t) const {
-    return list_invalid(dmax, t, t_ref_);
+    return list_invalid(dmax, t, t_ref_, bounded_ ? wall_travel(t) : 0.0);
   }
-  /// The same for a list built at t_ref. Between walls a wall particle not listed was farther
-  /// than the skin from contact, and it approaches a grain by at most dmax plus its wall's travel.
-  [[nodiscard]] bool list_invalid(double dmax, double t, double t_ref) const {
-    return stale(dmax, t, t_ref, set_.skin) ||
-           (bounded_ && dmax + wall_travel(t) >= set_.skin);
+  /// The same for a list built at t_ref, with the walls' travel since then (wall_travel(t); the
+  /// thread team's members take it from member 0, which computes it before a barrier, so that
+  /// none reads the wall data while member 0 rebuilds). Between walls a wall particle not
+  /// listed was farther than the skin from contact, and it approaches a grain by at most dmax
+  /// plus its wall's travel.
+  [[nodiscard]] bool list_invalid(double dmax, double t, double t_ref, double travel) const {
+    return stale(dmax, t, t_ref, set_.skin) || (bounded_ && dmax + travel >= set_.skin);
   }
   /// The farthest any wall has moved since the list was built (the walls' poses at t).
   [[nodiscard]] double wall_travel(double t) const {
@@ -1173,6 +1175,7 @@ class Engine final : public DemEngine {
     const int nt = set_.threads;
     std::vector<ForceStats> stats(static_cast<std::size_t>(nt));
     std::vector<double> d2(static_cast<std::size_t>(nt), 0.0), ds2(d2);
+    double travel = 0.0;  // the walls' travel since the list's build, from member 0
     // Outcome, written by member 0 only: the steps done, new contacts, a failure.
     std::int64_t done = 0, new_contacts = 0;
     bool non_finite = false, too_deep = false;
@@ -1215,6 +1218,7 @@ class Engine final : public DemEngine {
         d2[static_cast<std::size_t>(tid)] = max_displacement2(y, t_new, a, b);
         ds2[static_cast<std::size_t>(tid)] =
             short_ok ? max_displacement2(y, t_new, a, b, x_short_ref_.data(), t_short) : 0.0;
+        if (bounded_ && tid == 0) travel = wall_travel(t_new);
         team_->sync();
         double m = 0.0, ms = 0.0;
         for (const double v : d2) m = std::max(m, v);  // +inf stays: NaN-safe per member
@@ -1226,7 +1230,7 @@ class Engine final : public DemEngine {
           }
           return;  // every member sees the same m
         }
-        if (list_invalid(std::sqrt(m), t_new, t_ref)) {
+        if (list_invalid(std::sqrt(m), t_new, t_ref, travel)) {
           if (tid == 0) {
             time_ = t_new;
             try {  // a job must not throw: the error is rethrown after the team's run

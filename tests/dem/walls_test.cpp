@@ -251,6 +251,14 @@ TEST(DemWalls, RestartIsBitExactAndThreadsReproduce) {
     for (std::size_t i = 0; i < p->state().size(); ++i)
       dmax = std::max(dmax, (p->state().x[i] - a->state().x[i]).norm());
     EXPECT_LT(dmax, 1e-6);  // another summation order: rounding only
+    // Two threads with a loaded top wall (member 0 moves it between the team's barriers).
+    core::Scene loaded = sc;
+    const core::UnitSystem u = core::reduced_units(sc);
+    load_top_wall(loaded, 50.0, 1.0, 0.0, 50.0 * 400.0 * u.mass / (u.time * u.time));
+    auto l1 = make_engine(loaded, 11), l2 = make_engine(loaded, 11);
+    l1->advance_to(t2);
+    l2->advance_to(t2);
+    EXPECT_TRUE(bitwise_equal(l1->state(), l2->state()));
   }
 }
 
