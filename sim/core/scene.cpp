@@ -42,6 +42,13 @@ void validate_wall_motion(const Walls& w, double sigma) {
           "must be >= boundary.bottom_velocity (" + format_value(w.bottom_velocity) +
               " m/s): the shear rate is counted positive with u_x growing with z");
   if (w.gap > 0.0) require_range(w.gap / sigma, 4.0, 1e5, "boundary.gap", "sigma");
+  // Walls that move apart set the time unit (1 / the apparent shear rate): it must be finite.
+  // Compared per gap of 1e5 sigma at most, the widest allowed: a bound on the speed difference.
+  const double dv = w.top_velocity - w.bottom_velocity;
+  require(dv == 0.0 || dv >= L::kMinShearRate * sigma, "boundary.top_velocity", w.top_velocity,
+          "differs from boundary.bottom_velocity by less than the slowest shear the reduced units "
+          "allow (" + format_value(L::kMinShearRate) + " 1/s over a gap of one diameter); give "
+          "equal speeds for walls at rest relative to each other");
 }
 
 namespace {

@@ -109,7 +109,10 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
                                  std::get<core::Walls>(scene.boundary).spring_constant) + " N/m",
                              "the loaded wall's spring period 2 pi sqrt(M/K) = " +
                                  core::format_value(period * u.time) +
-                                 " s is shorter than 50 time steps; lower it or raise top_mass");
+                                 " s is shorter than 50 time steps (dt = " +
+                                 core::format_value(set.dt * u.time) +
+                                 " s, from dem.dt, or from the contact time of dem.hertz_kn or "
+                                 "dem.kn); lower it, raise boundary.top_mass or shorten dt");
   }
   // Land on the sample times with whole steps.
   const double si = scene.output.sample_interval / u.time;

@@ -1439,7 +1439,8 @@ class EdmdEngine final : public core::Engine {
         m << "inelastic collapse detected: particle " << id_[i] << " had more than "
           << kCollapseCollisions << " consecutive collisions less than " << kCollapseGap
           << " time units apart at t = " << now_
-          << "; regularise with collision.tc (TC model) or use the DEM engine";
+          << "; regularise with collision.tc (TC model), raise the restitution (collision.e or "
+             "collision.e0), or use the DEM engine";
         throw core::SimulationError(m.str());
       }
     } else {

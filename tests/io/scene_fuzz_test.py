@@ -40,6 +40,13 @@ SHRINK = {
     "dem": {"particles.count": "108", "run.duration_strain": "0.002",
             "run.equilibration_strain": "0", "output.sample_interval_strain": "0",
             "dem.threads": "1"},
+    # DEM between walls: the scene's gap, 300 grains at phi = 0.45 (a small box of a dense bed
+    # need not pack), a fresh amorphous start (a hand-over's source file does not exist here).
+    "dem_walls": {"particles.count": "300", "run.duration_strain": "0.002",
+                  "run.equilibration_strain": "0", "output.sample_interval_strain": "0",
+                  "output.wall_stress_interval_strain": "0", "dem.threads": "1",
+                  "initial.from": '""', "initial.placement": '"random_dense"',
+                  "particles.solid_fraction": "0.45"},
 }
 # A hang is no exit within this time. The slowest honest mutation (a TC window of 1e-300 us
 # on the Fig. 20 bed: inelastic collapse, many rapid collisions) takes 15 s on an idle core,
@@ -86,7 +93,7 @@ def main():
         lines, entries = scene_entries(path)
         engine = "dem" if any(k == "engine" and v == '"dem"' for _, k, v in entries) else "edmd"
         if any(k == "boundary.type" and v == '"walls"' for _, k, v in entries):
-            engine = "walls"
+            engine = "dem_walls" if engine == "dem" else "walls"
         for index, key, value in entries:
             for new in mutations_for(value):
                 candidates.append((name, engine, lines, index, key, value, new))
