@@ -303,6 +303,26 @@ def bounded_stress_cwt(bounded, save):
     save(fig, "fig19_wall_stress_cwt.png")
 
 
+def contact_force_figure(out, save):
+    """Fig. 8: F(t) of a binary collision with the linear and the nonlinear (Hertz) laws."""
+    cc = load(os.path.join(out, "contact_curves.json"), None)
+    if not cc:
+        return
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for law, style, name in (("linear", "-", "linear (Kelvin)"), ("hertz", "--", "nonlinear (Hertz, G_n(V))")):
+        c = cc[law]
+        ax.plot([1e3 * t for t in c["t"]], c["fn"], style, lw=1.2,
+                label="%s: t_c = %.3g ms, peak %.3g N, e = %.3f" % (
+                    name, 1e3 * c["contact_time"], c["peak_force"], c["restitution"]))
+    ratio = cc["hertz"]["peak_force"] / cc["linear"]["peak_force"]
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("normal force F_n (N)")
+    ax.set_title("Fig. 8: 4.8 mm glass beads at 0.56 m/s; peak ratio %.1f (paper: ~10)" % ratio,
+                 fontsize=9)
+    ax.legend(fontsize=7)
+    save(fig, "fig08_contact_force.png")
+
+
 def bounded_figures(bounded, save):
     """The Sec. IV figures of the runs between walls."""
     for draw in (bounded_profiles, bounded_light_profiles, bounded_structure, bounded_wall_signal,
@@ -339,6 +359,7 @@ def main(out):
         plt.close(fig)
         made.append(name)
 
+    contact_force_figure(out, save)  # Fig. 8 (the contact laws), in every report
     if not runs:  # a bounded suite alone: no Sec. III figures of theory curves without runs
         bounded_figures(bounded, save)
         print("make_figures: wrote", ", ".join(made))

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "compare/validation/references.hpp"
+#include "sim/dem/binary_collision.hpp"
 #include "theory/radial_distribution.hpp"
 #include "compare/validation/json_number.hpp"
 
@@ -112,6 +113,34 @@ std::string theory_curves_json(const std::vector<const ValidationCase*>& cases) 
   return out.dump(1);
 }
 
+std::string contact_curves_json() {
+  // Fig. 8: a binary collision of two 4.8 mm glass beads at 0.56 m/s with the paper's linear
+  // (Kelvin, k_n = 6e4 kg/s^2, gamma_n = 3162 1/s) and nonlinear (Hertz, K_n = 2.24e9 Pa m^0.5,
+  // G_n(V)) laws, the defaults of core::DemParams; Dormand-Prince at t_c/1000.
+  json out = json::object();
+  out["note"] = "F(t) of a binary collision, 4.8 mm glass beads, V_n = 0.56 m/s (SI)";
+  for (const char* law : {"linear", "hertz"}) {
+    dem::BinaryCollisionSetup s;
+    s.params.normal_model = law;
+    s.params.integrator = "dopri5";
+    s.params.rtol = 0.0;
+    s.params.dt_fraction_of_tc = 1000.0;
+    s.normal_speed = 0.56;
+    const dem::BinaryCollisionResult r = dem::simulate_binary_collision(s);
+    std::vector<double> t, f;
+    for (const auto& c : r.curve) {
+      t.push_back(c.t);
+      f.push_back(c.fn);
+    }
+    out[law] = {{"t", t},
+                {"fn", f},
+                {"contact_time", num(r.contact_time)},
+                {"peak_force", num(r.peak_force)},
+                {"restitution", num(r.restitution)}};
+  }
+  return out.dump();
+}
+
 std::string write_report(const SuiteResult& result, const ReportOptions& opt, std::ostream& log) {
   const fs::path out(opt.out_dir);
   fs::create_directories(out);
@@ -123,6 +152,8 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
   {
     std::ofstream tc(out / "theory_curves.json");
     tc << theory_curves_json(selected) << "\n";
+    std::ofstream cc(out / "contact_curves.json");
+    cc << contact_curves_json() << "\n";
     json list = json::array();
     for (const auto& c : result.cases) list.push_back({{"name", c.name}, {"run", c.run}});
     std::ofstream rc(out / "report_cases.json");
@@ -262,6 +293,8 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
       {"fig5b_msd.png", "Fig. 5b / 6a: mean-square displacement along z"},
       {"fig5c_diffusion.png", "Fig. 5c / 6b: D_z* against phi over kinetic theory"},
       {"fig7_free_times.png", "Fig. 7: free-time PDFs and mean free time against phi"},
+      {"fig08_contact_force.png",
+       "Fig. 8: binary-collision force against time, linear and nonlinear contact laws"},
       {"fig10_bounded_profiles.png", "Figs. 10-12: layer profiles across the gap between rough walls"},
       {"fig10c_light_profiles.png", "Fig. 10 c: light-particle fraction against the drift-diffusion Eq. 25"},
       {"fig12_bounded_structure.png",
@@ -270,6 +303,8 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
       {"fig14_wall_stress.png", "Figs. 10 a and 14: wall stress P*(t) of both walls from the start"},
       {"fig18_wall_stress_pdf.png", "Figs. 16-18: PDF of the top wall's P*_zz with Gaussian and exponential fits"},
       {"fig19_wall_stress_cwt.png", "Fig. 19: Morlet wavelet modulus of the top wall's P*_zz"},
+      {"fig20_stick_slip.png",
+       "Fig. 20: stick-slip of the loaded, spring-driven top wall (slips shaded)"},
   };
   int figs = 0;
   for (const auto& [file, caption] : kFigures) {

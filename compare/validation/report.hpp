@@ -26,7 +26,11 @@ struct ReportOptions {
 /// occurs among the selected cases, as JSON text. See the file comment.
 std::string theory_curves_json(const std::vector<const ValidationCase*>& cases);
 
-/// Writes theory_curves.json, runs the figure script (its failure is reported, not fatal) and
+/// Fig. 8: the force-time curves of a binary collision of 4.8 mm glass beads at 0.56 m/s with
+/// the paper's linear and nonlinear (Hertz, G_n(V)) laws, as JSON text (SI).
+std::string contact_curves_json();
+
+/// Writes theory_curves.json and contact_curves.json, runs the figure script (its failure is reported, not fatal) and
 /// writes report.md. Returns the path of report.md.
 std::string write_report(const SuiteResult& result, const ReportOptions& options, std::ostream& log);
 
