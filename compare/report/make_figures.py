@@ -323,6 +323,35 @@ def contact_force_figure(out, save):
     save(fig, "fig08_contact_force.png")
 
 
+def cluster_figure(runs, save):
+    """Fig. 9: contact-cluster size PDFs and mean chain-likeness of the DEM runs."""
+    rs = [(k, r) for k, r in sorted(runs.items()) if r.get("arrays", {}).get("clusters")]
+    if not rs:
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for n, (key, r) in enumerate(rs):
+        c = r["arrays"]["clusters"]
+        counts = c["size_count"]
+        total = sum(counts[1:])
+        if not total:
+            continue
+        sizes = [s for s in range(1, len(counts)) if counts[s] > 0]
+        label = "%s (%d samples)" % (r.get("scene_info", {}).get("tangential", key), c["samples"])
+        axes[0].loglog(sizes, [counts[s] / total for s in sizes], "o-", ms=3, lw=0.8,
+                       color="C%d" % n, label=label)
+        k2 = c["mean_kappa2"]
+        big = [s for s in sizes if s >= 3 and s < len(k2)]
+        axes[1].semilogx(big, [k2[s] for s in big], "o-", ms=3, lw=0.8, color="C%d" % n, label=label)
+    axes[0].set_xlabel("cluster size s (beads in contact)")
+    axes[0].set_ylabel("P(s), clusters per cluster")
+    axes[1].set_xlabel("cluster size s")
+    axes[1].set_ylabel("mean kappa2 (1 chain, 1/4 flat, 0 compact)")
+    for ax in axes:
+        ax.legend(fontsize=7)
+    fig.suptitle("Fig. 9: contact clusters in the dense sheared DEM packing")
+    save(fig, "fig09_clusters.png")
+
+
 def bounded_figures(bounded, save):
     """The Sec. IV figures of the runs between walls."""
     for draw in (bounded_profiles, bounded_light_profiles, bounded_structure, bounded_wall_signal,
@@ -360,6 +389,7 @@ def main(out):
         made.append(name)
 
     contact_force_figure(out, save)  # Fig. 8 (the contact laws), in every report
+    cluster_figure(runs, save)  # Fig. 9 (DEM runs)
     if not runs:  # a bounded suite alone: no Sec. III figures of theory curves without runs
         bounded_figures(bounded, save)
         print("make_figures: wrote", ", ".join(made))
@@ -389,7 +419,7 @@ def main(out):
         phi = [r["scene_info"]["solid_fraction"] for r in rs]
         t = [val(r["measurements"].get("T_star"))[0] for r in rs]
         e = [val(r["measurements"].get("T_star"))[1] or 0 for r in rs]
-        ax.errorbar(phi, t, yerr=e, fmt=marker, color=colour, label=label, ms=6, capsize=2,
+        ax.errorbar(phi, nan_none(t), yerr=e, fmt=marker, color=colour, label=label, ms=6, capsize=2,
                     mfc="none" if "rough" in label else colour)
     for key, c in curves.items():
         if c.get("velocity_dependent") and abs(c.get("V0_star", 0) - 52.083) > 0.1:
@@ -500,7 +530,7 @@ def main(out):
         phi = [r["scene_info"]["solid_fraction"] for r in rs]
         q = [val(r["measurements"].get("Q6_sqrtNb"))[0] for r in rs]
         e = [val(r["measurements"].get("Q6_sqrtNb"))[1] or 0 for r in rs]
-        ax.errorbar(phi, q, yerr=e, fmt=marker, color=colour, label=label, capsize=2)
+        ax.errorbar(phi, nan_none(q), yerr=e, fmt=marker, color=colour, label=label, capsize=2)
     ax.axhline(0.981, color="k", lw=0.8, ls=":", label="uncorrelated bonds (0.981)")
     ax.axhspan(1.0, 2.5, color="0.9", label="paper: ~1 to ~2.5 (Fig. 3)")
     ax.set_xlabel("solid fraction phi")
@@ -596,7 +626,7 @@ def main(out):
         phi = [r["scene_info"]["solid_fraction"] for r in rs]
         d = [val(r["measurements"].get("D_star_z"))[0] for r in rs]
         e = [val(r["measurements"].get("D_star_z"))[1] or 0 for r in rs]
-        ax.errorbar(phi, d, yerr=e, fmt=marker, color=colour, label=label, capsize=2,
+        ax.errorbar(phi, nan_none(d), yerr=e, fmt=marker, color=colour, label=label, capsize=2,
                     mfc="none" if "rough" in label else colour)
     for key, c in curves.items():
         if not c.get("velocity_dependent") or abs(c.get("V0_star", 0) - 52.083) > 0.1:

@@ -215,6 +215,8 @@ const std::vector<std::string>& observable_names() {
       "Q6_sqrtNb_top",
       "S_kz_peak",  // the largest S(k_z) for 4 < k_z sigma < 10 (layering: Figs. 12-13)
       "mixing_profile_rms",  // light-fraction profiles against Eq. 25 at t* ~ 24, 33 (Fig. 10)
+      "cluster_mean_size",   // DEM: mean size of contact clusters (>= 2 particles; Fig. 9)
+      "cluster_kappa2",      // DEM: their mean chain-likeness kappa2 (size >= 3; Fig. 9)
   };
   return kNames;
 }

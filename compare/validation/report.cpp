@@ -295,6 +295,7 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
       {"fig7_free_times.png", "Fig. 7: free-time PDFs and mean free time against phi"},
       {"fig08_contact_force.png",
        "Fig. 8: binary-collision force against time, linear and nonlinear contact laws"},
+      {"fig09_clusters.png", "Fig. 9: contact-cluster size PDFs and chain-likeness (DEM runs)"},
       {"fig10_bounded_profiles.png", "Figs. 10-12: layer profiles across the gap between rough walls"},
       {"fig10c_light_profiles.png", "Fig. 10 c: light-particle fraction against the drift-diffusion Eq. 25"},
       {"fig12_bounded_structure.png",

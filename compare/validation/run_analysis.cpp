@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/core/engine.hpp"
+#include "sim/core/error.hpp"
+#include "sim/core/observables/block_averager.hpp"
 #include "sim/core/observables/bond_order.hpp"
 #include "sim/core/observables/displacement.hpp"
 #include "sim/core/observables/free_times.hpp"
@@ -18,6 +20,7 @@
 #include "sim/core/observables/stick_slip.hpp"
 #include "sim/core/observables/wall_stress.hpp"
 #include "sim/core/walls.hpp"
+#include "sim/dem/clusters.hpp"
 #include "theory/diffusion.hpp"
 #include "theory/drift_diffusion.hpp"
 #include "theory/radial_distribution.hpp"
@@ -116,6 +119,42 @@ class CentreDensityObserver : public core::Observer {
   std::size_t samples_ = 0;
 };
 
+/// DEM runs (Fig. 9): the clusters of particles in contact at each production sample, their size
+/// distribution and mean shape (dem::ClusterObserver), and per sample the mean size of the
+/// clusters of two or more particles and their mean chain-likeness kappa2 (size >= 3), series
+/// whose blocking analysis gives the errors.
+class ProductionClusters : public core::Observer {
+ public:
+  void on_sample(const core::Sample& s) override {
+    if (!s.production) return;
+    const std::vector<std::int64_t> before = clusters_.size_count();
+    clusters_.on_sample(s);
+    const auto& after = clusters_.size_count();
+    double n = 0.0, members = 0.0;
+    for (std::size_t k = 2; k < after.size(); ++k) {
+      const double c = static_cast<double>(after[k] - (k < before.size() ? before[k] : 0));
+      n += c;
+      members += c * static_cast<double>(k);
+    }
+    mean_size_.push_back(n > 0.0 ? members / n : 1.0);
+    const auto shapes = dem::analyse_clusters(s.state, dem::contacts_of(s.state)).shapes;
+    double k2 = 0.0, m = 0.0;
+    for (const auto& sh : shapes)
+      if (sh.size >= 3) {
+        k2 += sh.kappa2;
+        m += 1.0;
+      }
+    if (m > 0.0) kappa2_.push_back(k2 / m);
+  }
+  [[nodiscard]] const dem::ClusterObserver& clusters() const { return clusters_; }
+  [[nodiscard]] const std::vector<double>& mean_size() const { return mean_size_; }
+  [[nodiscard]] const std::vector<double>& kappa2() const { return kappa2_; }
+
+ private:
+  dem::ClusterObserver clusters_;
+  std::vector<double> mean_size_, kappa2_;
+};
+
 /// Between walls: the wall-stress signal from t = 0, equilibration included (the paper's P*(t)
 /// of Figs. 10 and 14 shows the approach to the steady state), and the grains' final (y, z)
 /// positions for the yz projections of Figs. 12 and 14.
@@ -208,6 +247,7 @@ struct RunAnalysis::Impl {
   std::unique_ptr<obs::StructureFactorObserver> structure;
   std::unique_ptr<CentreDensityObserver> centres;  ///< between walls only
   std::unique_ptr<WallSignalObserver> wall_signal;  ///< between walls only
+  std::unique_ptr<ProductionClusters> clusters;     ///< DEM only
   obs::FreeTimeOptions free_time_options;
 };
 
@@ -297,6 +337,7 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
     m.wall_signal = std::make_unique<WallSignalObserver>(bin, m.box.length[0] * m.box.length[1],
                                                          core::spring_stress_rate(scene));
   }
+  if (scene.engine == core::EngineKind::kDem) m.clusters = std::make_unique<ProductionClusters>();
 }
 
 RunAnalysis::~RunAnalysis() = default;
@@ -308,6 +349,7 @@ std::vector<core::Observer*> RunAnalysis::observers() {
                                       m.structure.get()};
   if (m.centres) out.push_back(m.centres.get());
   if (m.wall_signal) out.push_back(m.wall_signal.get());
+  if (m.clusters) out.push_back(m.clusters.get());
   return out;
 }
 
@@ -612,6 +654,22 @@ json RunAnalysis::record(const std::string& summary_json) const {
       meas["S_kz_peak"] = measurement(kNaN, kNaN, "no production samples or no mode in range");
     }
     arrays["structure_factor"] = {{"k", sf.k}, {"S", estimates(sf.s)}, {"samples", sf.samples}};
+    if (m.clusters) {
+      const auto& c = m.clusters->clusters();
+      arrays["clusters"] = {{"size_count", c.size_count()},
+                            {"mean_kappa2", c.mean_kappa2()},
+                            {"samples", c.samples()}};
+      const obs::Estimate ms = obs::blocking_estimate(m.clusters->mean_size());
+      const obs::Estimate k2 = obs::blocking_estimate(m.clusters->kappa2());
+      meas["cluster_mean_size"] = measurement(
+          ms.mean, ms.error, "mean size of the contact clusters of 2 or more particles, per sample");
+      meas["cluster_kappa2"] = measurement(
+          k2.mean, k2.error,
+          "mean relative shape anisotropy of clusters of 3 or more (1: chain, 1/4: flat, 0: compact)");
+    } else {
+      meas["cluster_mean_size"] = measurement(kNaN, kNaN, "DEM runs only");
+      meas["cluster_kappa2"] = measurement(kNaN, kNaN, "DEM runs only");
+    }
     if (m.centres) arrays["centre_density"] = m.centres->result();
     if (m.wall_signal) {
       arrays["wall_signal"] = m.wall_signal->signal(kWallSignalPoints);
@@ -827,6 +885,13 @@ json RunAnalysis::record(const std::string& summary_json) const {
   if (const auto* r = std::get_if<core::RoughWalton>(&m.scene.tangential)) {
     info["mu"] = r->mu;
     info["beta0"] = r->beta0;
+  }
+  info["engine"] = m.scene.engine == core::EngineKind::kDem ? "dem" : "edmd";
+  if (m.scene.engine == core::EngineKind::kDem) {
+    // The DEM's laws are its own keys (the collision keys above describe hard spheres).
+    const auto& d = m.scene.dem;
+    info["tangential"] = d.tangential_model + (d.mu > 0.0 ? ", mu = " + core::format_value(d.mu) : "");
+    if (d.normal_model == "hertz" && d.hertz_damping == "restitution") info["e0"] = d.restitution;
   }
   json summary_small = s;
   summary_small.erase("scene");
