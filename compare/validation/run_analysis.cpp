@@ -119,40 +119,18 @@ class CentreDensityObserver : public core::Observer {
   std::size_t samples_ = 0;
 };
 
-/// DEM runs (Fig. 9): the clusters of particles in contact at each production sample, their size
-/// distribution and mean shape (dem::ClusterObserver), and per sample the mean size of the
-/// clusters of two or more particles and their mean chain-likeness kappa2 (size >= 3), series
-/// whose blocking analysis gives the errors.
+/// DEM runs (Fig. 9): the clusters of particles in contact at each production sample
+/// (dem::ClusterObserver: their size distribution, mean shape and per-sample means, whose
+/// blocking analysis gives the errors).
 class ProductionClusters : public core::Observer {
  public:
   void on_sample(const core::Sample& s) override {
-    if (!s.production) return;
-    const std::vector<std::int64_t> before = clusters_.size_count();
-    clusters_.on_sample(s);
-    const auto& after = clusters_.size_count();
-    double n = 0.0, members = 0.0;
-    for (std::size_t k = 2; k < after.size(); ++k) {
-      const double c = static_cast<double>(after[k] - (k < before.size() ? before[k] : 0));
-      n += c;
-      members += c * static_cast<double>(k);
-    }
-    mean_size_.push_back(n > 0.0 ? members / n : 1.0);
-    const auto shapes = dem::analyse_clusters(s.state, dem::contacts_of(s.state)).shapes;
-    double k2 = 0.0, m = 0.0;
-    for (const auto& sh : shapes)
-      if (sh.size >= 3) {
-        k2 += sh.kappa2;
-        m += 1.0;
-      }
-    if (m > 0.0) kappa2_.push_back(k2 / m);
+    if (s.production) clusters_.on_sample(s);
   }
   [[nodiscard]] const dem::ClusterObserver& clusters() const { return clusters_; }
-  [[nodiscard]] const std::vector<double>& mean_size() const { return mean_size_; }
-  [[nodiscard]] const std::vector<double>& kappa2() const { return kappa2_; }
 
  private:
   dem::ClusterObserver clusters_;
-  std::vector<double> mean_size_, kappa2_;
 };
 
 /// Between walls: the wall-stress signal from t = 0, equilibration included (the paper's P*(t)
@@ -659,8 +637,8 @@ json RunAnalysis::record(const std::string& summary_json) const {
       arrays["clusters"] = {{"size_count", c.size_count()},
                             {"mean_kappa2", c.mean_kappa2()},
                             {"samples", c.samples()}};
-      const obs::Estimate ms = obs::blocking_estimate(m.clusters->mean_size());
-      const obs::Estimate k2 = obs::blocking_estimate(m.clusters->kappa2());
+      const obs::Estimate ms = obs::blocking_estimate(c.mean_size_series());
+      const obs::Estimate k2 = obs::blocking_estimate(c.kappa2_series());
       meas["cluster_mean_size"] = measurement(
           ms.mean, ms.error, "mean size of the contact clusters of 2 or more particles, per sample");
       meas["cluster_kappa2"] = measurement(

@@ -127,6 +127,18 @@ void ClusterObserver::on_sample(const core::Sample& smp) {
   }
   for (std::size_t k = 0; k < a.size_count.size(); ++k) size_count_[k] += a.size_count[k];
   for (const auto& sh : a.shapes) kappa2_sum_[sh.size] += sh.kappa2;
+  double clusters = 0.0, members = 0.0, k2 = 0.0, chains = 0.0;
+  for (std::size_t k = 2; k < a.size_count.size(); ++k) {
+    clusters += static_cast<double>(a.size_count[k]);
+    members += static_cast<double>(a.size_count[k]) * static_cast<double>(k);
+  }
+  for (const auto& sh : a.shapes)
+    if (sh.size >= 3) {
+      k2 += sh.kappa2;
+      chains += 1.0;
+    }
+  mean_size_.push_back(clusters > 0.0 ? members / clusters : 1.0);
+  if (chains > 0.0) kappa2_.push_back(k2 / chains);
   // Lifetimes: match clusters (size >= 2) with those of the previous sample.
   const std::size_t nc = a.members.size();
   std::vector<double> birth(nc, s.time);

@@ -59,12 +59,17 @@ class ClusterObserver final : public core::Observer {
   /// Mean kappa2 of clusters of each size (index = size; 0 where none).
   [[nodiscard]] std::vector<double> mean_kappa2() const;
   [[nodiscard]] const std::vector<double>& lifetimes() const { return lifetimes_; }
+  /// Per sample: the mean size of the clusters of 2 or more particles (1 when there are none).
+  [[nodiscard]] const std::vector<double>& mean_size_series() const { return mean_size_; }
+  /// Per sample with a cluster of 3 or more: their mean kappa2.
+  [[nodiscard]] const std::vector<double>& kappa2_series() const { return kappa2_; }
   [[nodiscard]] std::int64_t samples() const { return samples_; }
 
  private:
   std::vector<std::int64_t> size_count_;
   std::vector<double> kappa2_sum_;
   std::vector<double> lifetimes_;
+  std::vector<double> mean_size_, kappa2_;
   std::vector<std::int32_t> prev_label_;
   std::vector<std::size_t> prev_size_;
   std::vector<double> prev_birth_;
