@@ -28,10 +28,6 @@ WallGeometry WallGeometry::make(const std::vector<core::Wall>& walls, double lx,
   return g;
 }
 
-double WallGeometry::max_speed() const {
-  return std::max(std::abs(wall[0].velocity_x), std::abs(wall[1].velocity_x));
-}
-
 namespace {
 
 /// Nearest image shift (in edges) of a separation d along an edge of length l.

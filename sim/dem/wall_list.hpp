@@ -53,9 +53,6 @@ struct WallGeometry {
 
   [[nodiscard]] static WallGeometry make(const std::vector<core::Wall>& walls, double lx,
                                          double ly, const std::array<double, 2>& shift_x);
-  [[nodiscard]] bool empty() const { return wall[0].x.empty() && wall[1].x.empty(); }
-  /// Largest wall speed |v_x| (the list's validity test).
-  [[nodiscard]] double max_speed() const;
 };
 
 /// Code of wall particle s of wall w (s = -1: the backstop), and back.
