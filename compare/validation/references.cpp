@@ -10,6 +10,7 @@
 
 #include "sim/core/constants.hpp"
 #include "sim/core/engine.hpp"
+#include "sim/core/walls.hpp"
 #include "theory/diffusion.hpp"
 #include "theory/gaussian_closure.hpp"
 #include "theory/radial_distribution.hpp"
@@ -231,10 +232,7 @@ TheoryEvaluation evaluate_theory(const TheoryReference& ref, const core::Scene& 
     const core::Vec3 L = scene.box_lengths() / u.length;
     const double n = static_cast<double>(scene.particles.count);
     const double g = -scene.gravity()[2] * u.time * u.time / u.length;  // reduced, along -z
-    double load = 0.0;
-    if (w->top_loaded())
-      load = w->top_load_weights != 0.0 ? w->top_load_weights * n * g
-                                        : w->top_load * u.time * u.time / (u.mass * u.length);
+    const double load = core::loaded_wall(scene).load;
     const double force = wall == "top" ? load : load + n * g;
     out.value.value = force / (L[0] * L[1]) * core::kPi / 6.0;
     out.note = wall == "top" ? "P*_zz(top) = W / A (pi/6): the load" : "P*_zz(bottom) = (W + N m g) / A (pi/6)";

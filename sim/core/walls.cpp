@@ -71,14 +71,25 @@ std::vector<Wall> make_walls(const Scene& scene) {
   return walls;
 }
 
-double spring_stress_rate(const Scene& scene) {
+LoadedWall loaded_wall(const Scene& scene) {
   const auto* w = std::get_if<Walls>(&scene.boundary);
-  if (w == nullptr || !w->top_loaded()) return 0.0;
+  if (w == nullptr || !w->top_loaded()) return {};
   const UnitSystem u = reduced_units(scene);
-  const Vec3 L = scene.box_lengths() / u.length;
-  const double k = w->spring_constant * u.time * u.time / u.mass;
-  const double v0 = w->top_velocity * u.time / u.length;
-  return k * v0 * kPi / (6.0 * L[0] * L[1]);
+  const double g = scene.gravity().norm() * u.time * u.time / u.length;
+  LoadedWall r;
+  r.mass = w->top_mass / u.mass;
+  r.load = w->top_load_weights != 0.0
+               ? w->top_load_weights * static_cast<double>(scene.particles.count) * g
+               : w->top_load * u.time * u.time / (u.mass * u.length);
+  r.spring_constant = w->spring_constant * u.time * u.time / u.mass;
+  r.motor_speed = w->top_velocity * u.time / u.length;
+  return r;
+}
+
+double spring_stress_rate(const Scene& scene) {
+  const LoadedWall w = loaded_wall(scene);
+  const Vec3 L = scene.box_lengths() / reduced_units(scene).length;
+  return w.spring_constant * w.motor_speed * kPi / (6.0 * L[0] * L[1]);
 }
 
 double bounded_solid_fraction(std::size_t n, const std::vector<Wall>& walls, const Vec3& L) {

@@ -56,6 +56,14 @@ struct Wall {
 /// bottom first; empty for the other boundaries. Seeded by the scene's seed.
 [[nodiscard]] std::vector<Wall> make_walls(const Scene& scene);
 
+/// A loaded, spring-driven top wall (Walls::top_loaded) in reduced units (mass m, length sigma,
+/// time core::reduced_units): its mass, the load W (top_load, or top_load_weights N m |g|), the
+/// spring constant K and the motor's speed V0. All 0 for a wall at a fixed speed.
+struct LoadedWall {
+  double mass = 0.0, load = 0.0, spring_constant = 0.0, motor_speed = 0.0;
+};
+[[nodiscard]] LoadedWall loaded_wall(const Scene& scene);
+
 /// A loaded, spring-driven top wall's loading rate K V0 as a rate of its spring stress (the
 /// spring force over the face Lx Ly, times pi/6: P* units per reduced time unit), the rate at
 /// which the stress grows while the wall sticks; 0 for a wall at a fixed speed.

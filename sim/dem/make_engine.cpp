@@ -83,15 +83,12 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
   if (state.box.bounded) {
     set.walls = core::make_walls(scene);
     set.gravity = scene.gravity() * (u.time * u.time / u.length);
-    const auto& w = std::get<core::Walls>(scene.boundary);
-    if (w.top_loaded()) {
-      // Reduced: mass in m, force in m sigma / t_u^2, stiffness in m / t_u^2.
+    if (std::get<core::Walls>(scene.boundary).top_loaded()) {
+      const core::LoadedWall w = core::loaded_wall(scene);
       set.top_loaded = true;
-      set.top_mass = w.top_mass / u.mass;
-      set.top_load = w.top_load_weights > 0.0
-                         ? w.top_load_weights * static_cast<double>(state.size()) * set.gravity.norm()
-                         : w.top_load * u.time * u.time / (u.mass * u.length);
-      set.spring_constant = w.spring_constant * u.time * u.time / u.mass;
+      set.top_mass = w.mass;
+      set.top_load = w.load;
+      set.spring_constant = w.spring_constant;
     }
   }
   set.rtol = scene.dem.rtol;
