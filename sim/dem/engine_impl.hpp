@@ -259,27 +259,23 @@ class Engine final : public DemEngine {
     const double h = dp_ ? dp_->last_step() : 0.0;
     const std::vector<double> scalars = {time_, t_ref_, offset_ref_, set_.dt, h};
     sink.real("dem.scalars", scalars);
+    // Narrow integer arrays go to the file as 64-bit integers.
+    auto wide = [&sink](const char* name, const auto& v) {
+      sink.integer(name, std::vector<std::int64_t>(v.begin(), v.end()));
+    };
     sink.integer("dem.offsets", list_.offsets);
-    {
-      std::vector<std::int64_t> wide(list_.partner.begin(), list_.partner.end());
-      sink.integer("dem.partner", wide);
-      wide.assign(list_.image.begin(), list_.image.end());
-      sink.integer("dem.image", wide);
-      wide.assign(active_.begin(), active_.end());
-      sink.integer("dem.active", wide);
-    }
+    wide("dem.partner", list_.partner);
+    wide("dem.image", list_.image);
+    wide("dem.active", active_);
     std::vector<std::int64_t> im(3 * n_);
     for (std::size_t i = 0; i < n_; ++i)
       for (int d = 0; d < 3; ++d) im[3 * i + d] = image_[i][d];
     sink.integer("dem.images", im);
     if (bounded_) {
       sink.integer("dem.wall_offsets", wlist_.offsets);
-      std::vector<std::int64_t> wide(wlist_.code.begin(), wlist_.code.end());
-      sink.integer("dem.wall_code", wide);
-      wide.assign(wlist_.image.begin(), wlist_.image.end());
-      sink.integer("dem.wall_image", wide);
-      wide.assign(wactive_.begin(), wactive_.end());
-      sink.integer("dem.wall_active", wide);
+      wide("dem.wall_code", wlist_.code);
+      wide("dem.wall_image", wlist_.image);
+      wide("dem.wall_active", wactive_);
       sink.real("dem.wall_damping", wdamp_);
       std::vector<double> sx(site_x_ref_[0]);
       sx.insert(sx.end(), site_x_ref_[1].begin(), site_x_ref_[1].end());
@@ -326,14 +322,16 @@ class Engine final : public DemEngine {
     t_ref_ = sc.at(1);
     offset_ref_ = sc.at(2);
     set_.dt = sc.at(3);
+    // ... and come back narrowed to the engine's types.
+    auto narrow = [&](const char* k, auto& out) {
+      const auto& v = integer(k);
+      out.assign(v.begin(), v.end());
+    };
     list_.offsets = integer("dem.offsets");
-    const auto& pa = integer("dem.partner");
-    list_.partner.assign(pa.begin(), pa.end());
-    const auto& ic = integer("dem.image");
-    list_.image.assign(ic.begin(), ic.end());
+    narrow("dem.partner", list_.partner);
+    narrow("dem.image", list_.image);
     list_.r_list = 1.0 + set_.skin;
-    const auto& ac = integer("dem.active");
-    active_.assign(ac.begin(), ac.end());
+    narrow("dem.active", active_);
     const auto& im = integer("dem.images");
     for (std::size_t i = 0; i < n_; ++i)
       for (int d = 0; d < 3; ++d) image_[i][d] = static_cast<std::int32_t>(im.at(3 * i + d));
@@ -347,12 +345,9 @@ class Engine final : public DemEngine {
     species_ = state.species;
     if (bounded_) {
       wlist_.offsets = integer("dem.wall_offsets");
-      const auto& wc = integer("dem.wall_code");
-      wlist_.code.assign(wc.begin(), wc.end());
-      const auto& wi = integer("dem.wall_image");
-      wlist_.image.assign(wi.begin(), wi.end());
-      const auto& wa = integer("dem.wall_active");
-      wactive_.assign(wa.begin(), wa.end());
+      narrow("dem.wall_code", wlist_.code);
+      narrow("dem.wall_image", wlist_.image);
+      narrow("dem.wall_active", wactive_);
       wdamp_ = real("dem.wall_damping");
       const auto& sx = real("dem.wall_site_x");
       const std::size_t s0 = walls_.wall[0].x.size();
