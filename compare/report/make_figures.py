@@ -325,7 +325,7 @@ def contact_force_figure(out, save):
 
 def cluster_figure(runs, save):
     """Fig. 9: contact-cluster size PDFs and mean chain-likeness of the DEM runs."""
-    rs = [(k, r) for k, r in sorted(runs.items()) if r.get("arrays", {}).get("clusters")]
+    rs = runs_with(runs, "clusters")
     if not rs:
         return
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))

@@ -59,6 +59,26 @@ core::Scene walls_scene(std::int64_t n, double phi, double gap_sigma, double v_t
   return s;
 }
 
+/// 150 elastic (undamped Hertz), smooth beads between walls at rest under gravity, for the
+/// energy bookkeeping tests.
+core::Scene elastic_gas_under_gravity() {
+  core::Scene sc = walls_scene(150, 0.15, 10.0, 0.0);
+  sc.dem.hertz_damping = "impact_velocity";
+  sc.dem.hertz_gn_a1 = 0.0;
+  sc.dem.hertz_gn_a2 = 0.0;
+  sc.body_force = core::UniformGravity{Vec3(0.0, 0.0, -9.81)};
+  return sc;
+}
+
+/// The grains' kinetic and gravitational energy (reduced g along -z) and the contacts' elastic
+/// energy.
+double grain_energy(core::Engine& e, double g) {
+  double k = 0.0;
+  for (std::size_t i = 0; i < e.state().size(); ++i)
+    k += 0.5 * e.state().v[i].squaredNorm() + g * e.state().x[i][2];
+  return k + dynamic_cast<DemEngine&>(e).elastic_energy();
+}
+
 TEST(WallList, MatchesBruteForceAsTheWallsMove) {
   std::mt19937_64 rng(3);
   const double lx = 9.3, ly = 7.1, lz = 8.0;
@@ -167,21 +187,12 @@ TEST(DemWalls, ElasticBedUnderGravityConservesEnergy) {
   // e = 1 (undamped Hertz), smooth spheres, walls at rest: kinetic + gravitational + elastic
   // energy (grain pairs and wall contacts) is conserved to the Verlet error at dt = t_c/100,
   // measured 7e-6 of the initial kinetic energy over 40000 steps and hundreds of wall contacts.
-  core::Scene sc = walls_scene(150, 0.15, 10.0, 0.0);
-  sc.dem.hertz_damping = "impact_velocity";
-  sc.dem.hertz_gn_a1 = 0.0;
-  sc.dem.hertz_gn_a2 = 0.0;
-  sc.body_force = core::UniformGravity{Vec3(0.0, 0.0, -9.81)};
+  core::Scene sc = elastic_gas_under_gravity();
   auto e = make_engine(sc, 6);
   auto& d = dynamic_cast<DemEngine&>(*e);
   const core::UnitSystem u = core::reduced_units(sc);
   const double g = 9.81 * u.time * u.time / u.length;
-  auto energy = [&] {
-    double k = 0.0;
-    for (std::size_t i = 0; i < e->state().size(); ++i)
-      k += 0.5 * e->state().v[i].squaredNorm() + g * e->state().x[i][2];
-    return k + d.elastic_energy();
-  };
+  auto energy = [&] { return grain_energy(*e, g); };
   double kinetic0 = 0.0;
   for (const auto& v : e->state().v) kinetic0 += 0.5 * v.squaredNorm();
   const double e0 = energy();
@@ -406,11 +417,7 @@ TEST(DemWalls, LoadedWallConservesEnergyWithElasticFrictionlessContacts) {
   // potential W z and the spring's K (x_motor - x)^2 / 2 add up to a constant, to the Verlet
   // error at the run's dt: measured 1.3e-5 of the initial kinetic energy over 40000 steps, in
   // which the wall falls 3.2 sigma onto the gas and W z alone changes by five times that energy.
-  core::Scene sc = walls_scene(150, 0.15, 10.0, 0.0);
-  sc.dem.hertz_damping = "impact_velocity";
-  sc.dem.hertz_gn_a1 = 0.0;
-  sc.dem.hertz_gn_a2 = 0.0;
-  sc.body_force = core::UniformGravity{Vec3(0.0, 0.0, -9.81)};
+  core::Scene sc = elastic_gas_under_gravity();
   const core::UnitSystem u = core::reduced_units(sc);
   const double mass = 30.0, k = 30.0 * 400.0;  // reduced: period 0.31 time units
   load_top_wall(sc, mass, 0.5, 0.0, k * u.mass / (u.time * u.time));
@@ -422,10 +429,7 @@ TEST(DemWalls, LoadedWallConservesEnergyWithElasticFrictionlessContacts) {
   const double load = 0.5 * 150.0 * g;
   const double x0 = e->state().box.wall_shift_x[1];
   auto energy = [&](double x, double z, double vx, double vz) {
-    double k_grains = 0.0;
-    for (std::size_t i = 0; i < e->state().size(); ++i)
-      k_grains += 0.5 * e->state().v[i].squaredNorm() + g * e->state().x[i][2];
-    return k_grains + d.elastic_energy() + 0.5 * mass * (vx * vx + vz * vz) + load * z +
+    return grain_energy(*e, g) + 0.5 * mass * (vx * vx + vz * vz) + load * z +
            0.5 * k * (x0 - x) * (x0 - x);
   };
   double kinetic0 = 0.0;
