@@ -69,6 +69,13 @@ struct ForceStats {
   double max_wall_overlap = 0.0;
   std::int64_t worst_wall = -1;
   [[nodiscard]] double deepest() const { return std::max(max_overlap, max_wall_overlap); }
+  /// Adds another member's wall forces and new wall contacts.
+  void add_walls(const ForceStats& s) {
+    for (std::size_t w = 0; w < 2; ++w) {
+      wall_force[w] += s.wall_force[w];
+      wall_new[w] += s.wall_new[w];
+    }
+  }
 };
 
 template <class Model>
@@ -959,10 +966,7 @@ class Engine final : public DemEngine {
       }
       total.new_contacts += s.new_contacts;
       if constexpr (kVirial) total.virial += s.virial;
-      for (std::size_t w = 0; w < 2; ++w) {
-        total.wall_force[w] += s.wall_force[w];
-        total.wall_new[w] += s.wall_new[w];
-      }
+      total.add_walls(s);
       if (s.max_wall_overlap > total.max_wall_overlap) {
         total.max_wall_overlap = s.max_wall_overlap;
         total.worst_wall = s.worst_wall;
@@ -1265,11 +1269,7 @@ class Engine final : public DemEngine {
           for (const auto& s : stats) new_contacts += s.new_contacts;
           if (bounded_) {
             ForceStats walls;
-            for (const auto& s : stats)
-              for (std::size_t w = 0; w < 2; ++w) {
-                walls.wall_force[w] += s.wall_force[w];
-                walls.wall_new[w] += s.wall_new[w];
-              }
+            for (const auto& s : stats) walls.add_walls(s);
             if (loaded_) {  // the loaded wall's second half kick
               const core::Vec3 f = walls.wall_force[1] + drive_force(t_new, y);
               top_force_ = {f[0], f[2]};
