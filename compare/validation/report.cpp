@@ -1,5 +1,6 @@
 #include "compare/validation/report.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -190,12 +191,16 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
   char date[64];
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
   const bool bounded_suite = opt.suite == "bounded";
+  const bool with_dem = std::any_of(selected.begin(), selected.end(), [](const ValidationCase* c) {
+    return c->scene.resolved.engine == core::EngineKind::kDem;
+  });
   md << "# Validation report: " << opt.suite << " suite\n\n"
      << (bounded_suite ? "Reproduction of Sec. IV A of " : "Reproduction of Sec. III of ")
      << "Zamankhan et al., \"Fine structures in sheared granular flows\", PRE 66, 021303 (2002): "
      << (bounded_suite ? "shear between two rough walls of wall particles"
                        : "unbounded simple shear (Lees-Edwards)")
-     << ", event-driven hard spheres.\n\n"
+     << (with_dem ? ", event-driven hard spheres and the soft-sphere DEM.\n\n"
+                  : ", event-driven hard spheres.\n\n")
      << "- generated: " << date << ", code version `" << opt.code_version << "`\n"
      << "- command: `" << opt.command_line << "`\n"
      << "- result: **" << pass << " PASS, " << known << " KNOWN (documented disagreements), " << fail
