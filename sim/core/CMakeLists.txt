@@ -18,6 +18,7 @@ add_library(granular_core STATIC
   observables/wavelet.cpp
   observables/signal_pdf.cpp
   observables/stick_slip.cpp
+  observables/shear_band.cpp
 )
 add_library(granular::core ALIAS granular_core)
 target_include_directories(granular_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -262,6 +262,38 @@ TEST(BondOrder, IdealGasBondsAreUncorrelated) {
   EXPECT_NEAR(s2 / kConfigs, 1.0, 4.0 * std::sqrt(2.0 / 13.0 / kConfigs));
 }
 
+TEST(BondOrder, PooledSlabsEqualTheirUnion) {
+  // Q6 of the bonds of two adjacent slabs pooled from the observer's per-slab records must equal
+  // Q6 of the bonds of the slab that covers both: the pooled average only reweights each
+  // slab's bond average of Y_6m by its N_b. Rounding only, so 1e-12.
+  std::mt19937_64 rng(2718);
+  Box box = cubic_box(10.0, 0.0);
+  box.bounded = true;
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  std::vector<Vec3> x(600);
+  for (Vec3& p : x) p = Vec3(u(rng), u(rng), u(rng));
+  ParticleState state;
+  state.box = box;
+  state.x = x;
+  BondOrderOptions opt;
+  opt.degrees = {4, 6};
+  opt.production_only = false;
+  opt.slabs = {{-5.0, -1.0}, {-1.0, 2.5}, {-5.0, 2.5}};
+  BondOrderObserver obs(opt);
+  const BondOrderSample s = obs.add(state);
+  const std::vector<std::size_t> parts = {1, 2};  // regions: 0 whole box, then the slabs
+  for (std::size_t d = 0; d < 2; ++d) {
+    const BondOrder pooled = pooled_bond_order(s, parts, d, 2);
+    EXPECT_EQ(pooled.bonds, s.bonds[3]);
+    EXPECT_EQ(pooled.l, opt.degrees[d]);
+    EXPECT_NEAR(pooled.q, s.q[3 * 2 + d], 1e-12);
+    EXPECT_NEAR(pooled.q_sqrt_nb, s.q_sqrt_nb[3 * 2 + d], 1e-10);
+  }
+  const std::vector<std::size_t> bad = {5};
+  EXPECT_THROW((void)pooled_bond_order(s, bad, 0, 2), std::out_of_range);
+  EXPECT_TRUE(std::isnan(pooled_bond_order(s, {}, 1, 2).q));
+}
+
 TEST(BondOrder, TenThousandParticlesJitteredFccTimed) {
   // N = 10976 (14^3 cells x 4) near-FCC at phi ~ 0.55 with LE offset; cell list vs O(N^2) twin,
   // and the wall-clock time of one Q6 evaluation (printed, not asserted).

@@ -271,6 +271,40 @@ std::vector<Bond> bonds_in_slab(std::span<const Bond> bonds, std::span<const Vec
   return out;
 }
 
+BondOrder pooled_bond_order(const BondOrderSample& sample, std::span<const std::size_t> regions,
+                            std::size_t degree, std::size_t degrees) {
+  if (degree >= degrees) throw std::out_of_range("pooled_bond_order: degree index out of range");
+  BondOrder out;
+  std::vector<std::complex<double>> sum;
+  for (const std::size_t r : regions) {
+    const std::size_t k = r * degrees + degree;
+    if (r >= sample.bonds.size() || k >= sample.qlm.size())
+      throw std::out_of_range("pooled_bond_order: region index beyond the sample's");
+    const auto& q = sample.qlm[k];
+    if (sum.empty()) sum.assign(q.size(), {0.0, 0.0});
+    if (q.size() != sum.size()) throw std::invalid_argument("pooled_bond_order: degrees differ");
+    const auto nb = static_cast<double>(sample.bonds[r]);
+    for (std::size_t m = 0; m < q.size(); ++m) sum[m] += nb * q[m];
+    out.bonds += sample.bonds[r];
+  }
+  out.l = sum.empty() ? 0 : static_cast<int>((sum.size() - 1) / 2);
+  out.qlm.assign(sum.size(), {0.0, 0.0});
+  if (out.bonds == 0) {
+    out.q = kNaN;
+    out.q_sqrt_nb = kNaN;
+    return out;
+  }
+  const double inv = 1.0 / static_cast<double>(out.bonds);
+  double s = 0.0;
+  for (std::size_t m = 0; m < sum.size(); ++m) {
+    out.qlm[m] = sum[m] * inv;
+    s += std::norm(out.qlm[m]);
+  }
+  out.q = std::sqrt(4.0 * kPi / (2.0 * out.l + 1.0) * s);
+  out.q_sqrt_nb = out.q * std::sqrt(static_cast<double>(out.bonds));
+  return out;
+}
+
 BondOrderObserver::BondOrderObserver(BondOrderOptions options)
     : options_(std::move(options)),
       averager_((1 + options_.slabs.size()) * (1 + 2 * options_.degrees.size()),
@@ -292,6 +326,7 @@ BondOrderSample BondOrderObserver::add(const ParticleState& state) {
   rec.bonds.resize(regions);
   rec.q.resize(regions * nd);
   rec.q_sqrt_nb.resize(regions * nd);
+  rec.qlm.resize(regions * nd);
   std::vector<double> values(averager_.dimension(), 0.0);
   std::vector<double> weights(averager_.dimension(), 0.0);
   for (std::size_t r = 0; r < regions; ++r) {
@@ -309,6 +344,7 @@ BondOrderSample BondOrderObserver::add(const ParticleState& state) {
       const std::size_t k = r * nd + d;
       rec.q[k] = bo.q;
       rec.q_sqrt_nb[k] = bo.q_sqrt_nb;
+      rec.qlm[k] = bo.qlm;
       const double w = use.empty() ? 0.0 : 1.0;
       values[regions + k] = use.empty() ? 0.0 : bo.q;
       weights[regions + k] = w;

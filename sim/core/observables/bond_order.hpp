@@ -98,7 +98,18 @@ struct BondOrderSample {
   std::vector<std::size_t> bonds;  ///< [region]
   std::vector<double> q;           ///< [region * degrees + d]
   std::vector<double> q_sqrt_nb;   ///< [region * degrees + d]
+  /// Bond average of Y_lm, m = -l..l (index m + l), [region * degrees + d]; zeros for N_b = 0.
+  std::vector<std::vector<std::complex<double>>> qlm;
 };
+
+/// Q_l of the bonds of several regions of one sample pooled, from each region's N_b and bond
+/// average of Y_lm (sum N_b,r Q_lm,r / sum N_b,r): equal to bond_order() of the union of their
+/// bonds when the regions are disjoint (slabs that do not overlap). `degree` indexes the
+/// sample's degrees (of which there are `degrees`). Throws std::out_of_range for a region
+/// index beyond the sample's.
+[[nodiscard]] BondOrder pooled_bond_order(const BondOrderSample& sample,
+                                          std::span<const std::size_t> regions,
+                                          std::size_t degree, std::size_t degrees);
 
 struct BondOrderSummary {
   double cutoff = 0.0;
