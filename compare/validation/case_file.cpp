@@ -214,6 +214,10 @@ const std::vector<std::string>& observable_names() {
       "Q6_bottom", "Q6_centre", "Q6_top", "Q6_sqrtNb_bottom", "Q6_sqrtNb_centre",
       "Q6_sqrtNb_top",
       "S_kz_peak",  // the largest S(k_z) for 4 < k_z sigma < 10 (layering: Figs. 12-13)
+      // Fig. 20 a: the non-shearable bed on the bottom wall (its top: where V_x reaches 10 % of
+      // the wall speed difference), the flowing layers over it [sigma], Q6 sqrt(N_b) of each;
+      // the largest layer V_x over the wall speed difference (< 0.1: nothing flows)
+      "bed_thickness", "flowing_thickness", "Q6_sqrtNb_bed", "Q6_sqrtNb_flowing", "flow_speed_max",
       "mixing_profile_rms",  // light-fraction profiles against Eq. 25 at t* ~ 24, 33 (Fig. 10)
       "cluster_mean_size",   // DEM: mean size of contact clusters (>= 2 particles; Fig. 9)
       "cluster_kappa2",      // DEM: their mean chain-likeness kappa2 (size >= 3; Fig. 9)

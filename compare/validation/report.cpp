@@ -235,7 +235,9 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
        << f(r.measured.error, 2) << " vs paper ";
     if (r.reference.low && r.reference.high) {
       md << "range [" << f(*r.reference.low) << ", " << f(*r.reference.high) << "]";
-      md << (r.verdict.deviation == 0.0 ? ": inside" : ": outside by " + f(r.verdict.deviation, 3));
+      md << (!std::isfinite(r.measured.value) ? ": no measured value"
+             : r.verdict.deviation == 0.0  ? ": inside"
+                                           : ": outside by " + f(r.verdict.deviation, 3));
     } else {
       md << f(r.reference.value);
       if (std::isfinite(r.verdict.relative)) md << ": difference " << (r.verdict.relative >= 0 ? "+" : "")
@@ -309,6 +311,8 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
       {"fig14_wall_stress.png", "Figs. 10 a and 14: wall stress P*(t) of both walls from the start"},
       {"fig18_wall_stress_pdf.png", "Figs. 16-18: PDF of the top wall's P*_zz with Gaussian and exponential fits"},
       {"fig19_wall_stress_cwt.png", "Fig. 19: Morlet wavelet modulus of the top wall's P*_zz"},
+      {"fig20_gravity_bed.png",
+       "Fig. 20 a, b: the ordered bed under gravity and the layers flowing over it"},
       {"fig20_stick_slip.png",
        "Fig. 20: stick-slip of the loaded, spring-driven top wall (slips shaded)"},
   };

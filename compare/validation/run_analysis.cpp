@@ -17,6 +17,7 @@
 #include "sim/core/observables/mixing.hpp"
 #include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
+#include "sim/core/observables/shear_band.hpp"
 #include "sim/core/observables/stick_slip.hpp"
 #include "sim/core/observables/wall_stress.hpp"
 #include "sim/core/walls.hpp"
@@ -235,6 +236,14 @@ constexpr const char* kThirds[3] = {"bottom", "centre", "top"};
 /// Between walls, the tracers of the MSD are the grains of the central slab |Z*| < 0.1 at each
 /// time origin (seed Sec. IV A), Z* = z / L_z.
 constexpr double kTracerSlab = 0.1;
+/// Between walls, the bond-order regions are the whole box, the three thirds, then the profile
+/// layers (kFirstLayerRegion + k).
+constexpr std::size_t kFirstLayerRegion = 4;
+/// Fig. 20 a: the bed ends where the layers' V_x first reaches this fraction of the speed
+/// difference across the gap (scanning up from the bottom wall).
+constexpr double kBedVelocityFraction = 0.1;
+/// A profile layer holds grains when its solid fraction exceeds this.
+constexpr double kOccupiedLayer = 0.05;
 /// S(k_z) modes up to k_z = 12 / sigma (the first peak of layers ~ 2 pi / 0.9 = 7).
 constexpr double kStructureKMax = 12.0;
 /// The first S(k_z) peak is searched in 4 < k_z sigma < 10.
@@ -280,8 +289,13 @@ RunAnalysis::RunAnalysis(const core::Scene& scene, AnalysisSettings settings)
   bo.cutoff = settings.bond_cutoff;
   bo.degrees = {6};
   const double lz = m.box.length[core::kGradient];
-  if (m.box.bounded)
+  if (m.box.bounded) {
     for (int k = 0; k < 3; ++k) bo.slabs.push_back({lz * (k / 3.0 - 0.5), lz * ((k + 1) / 3.0 - 0.5)});
+    // Then each profile layer, so that Q6 of the layers above the bed (found from the V_x
+    // profile after the run, Fig. 20) can be pooled from them.
+    for (std::size_t k = 0; k < lp.grid.count; ++k)
+      bo.slabs.push_back({lp.grid.centre(k) - 0.5 * lp.grid.width(), lp.grid.centre(k) + 0.5 * lp.grid.width()});
+  }
   m.bonds = std::make_unique<obs::BondOrderObserver>(bo);
 
   obs::MsdOptions mo;
@@ -332,6 +346,79 @@ std::vector<core::Observer*> RunAnalysis::observers() {
 }
 
 namespace {
+
+/// Fig. 20 a: the non-shearable bed on the bottom wall, the flowing layers over it, and Q6
+/// sqrt(N_b) of the bonds in each (pooled per sample from the profile layers, then block-averaged
+/// over the samples). Thicknesses in sigma: the bed from the bottom wall plane to the height where
+/// V_x reaches kBedVelocityFraction of the speed difference, the flowing layers from there to the
+/// top wall particles' lower surface (plane - sigma_w / 2; a loaded wall's plane at its mean
+/// height, `top_z_mean`). Also flow_speed_max: the largest layer V_x over the speed difference,
+/// among the layers that hold grains.
+void bed_and_flowing_layers(std::span<const obs::BondOrderSample> bonds, const obs::LayerProfile& lp,
+                            const std::vector<core::Wall>& walls, double top_z_mean, json& meas) {
+  const auto& vx = lp.velocity[0];
+  const double dv = walls[1].velocity_x - walls[0].velocity_x;
+  {
+    std::size_t best = vx.size();
+    double u_best = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < vx.size(); ++k) {
+      if (!(lp.solid_fraction[k].mean > kOccupiedLayer) || !std::isfinite(vx[k].mean)) continue;
+      const double u = (vx[k].mean - walls[0].velocity_x) / dv;
+      if (u > u_best) u_best = u, best = k;
+    }
+    if (best < vx.size())
+      meas["flow_speed_max"] = measurement(
+          u_best, std::abs(vx[best].error / dv),
+          "largest layer V_x over the wall speed difference, at " +
+              std::to_string(lp.z[best] - walls[0].plane_z) +
+              " sigma above the bottom wall plane (layers with solid fraction > " +
+              std::to_string(kOccupiedLayer) + ")");
+    else
+      meas["flow_speed_max"] = measurement(kNaN, kNaN, "no layer holds grains");
+  }
+  const auto onset = obs::shear_band_onset(lp.z, vx, walls[0].plane_z, walls[0].velocity_x,
+                                           walls[1].velocity_x, kBedVelocityFraction);
+  if (!onset) {
+    for (const char* k : {"bed_thickness", "flowing_thickness", "Q6_sqrtNb_bed", "Q6_sqrtNb_flowing"})
+      meas[k] = measurement(kNaN, kNaN, "no layer moves at 10 % of the wall speed difference: no flowing layers");
+    return;
+  }
+  const std::string how = "V_x reaches " + std::to_string(kBedVelocityFraction) +
+                          " of the wall speed difference at " +
+                          std::to_string(onset->z - walls[0].plane_z) +
+                          " sigma above the bottom wall plane (profile layers of " +
+                          std::to_string(lp.z.size() > 1 ? lp.z[1] - lp.z[0] : 0.0) + " sigma)";
+  meas["bed_thickness"] = measurement(onset->z - walls[0].plane_z, onset->error,
+                                      "from the bottom wall plane; " + how);
+  meas["flowing_thickness"] =
+      measurement(top_z_mean - 0.5 * walls[1].diameter - onset->z, onset->error,
+                  "to the top wall particles' lower surface (plane at " +
+                      std::to_string(top_z_mean - walls[0].plane_z) + " sigma); " + how);
+  std::vector<std::size_t> bed, flowing;
+  for (std::size_t k = 0; k < lp.z.size(); ++k)
+    (k < onset->layer ? bed : flowing).push_back(kFirstLayerRegion + k);
+  const auto pooled = [&](const std::vector<std::size_t>& regions, const char* key, const char* what) {
+    std::vector<double> q;
+    double nb = 0.0;
+    for (const auto& smp : bonds) {
+      const obs::BondOrder b = obs::pooled_bond_order(smp, regions, 0, 1);
+      if (b.bonds == 0) continue;
+      q.push_back(b.q_sqrt_nb);
+      nb += static_cast<double>(b.bonds);
+    }
+    if (q.empty()) {
+      meas[key] = measurement(kNaN, kNaN, std::string("no bonds in the ") + what);
+      return;
+    }
+    const obs::Estimate e = obs::blocking_estimate(q);
+    meas[key] = measurement(e.mean, e.error,
+                            std::string("bonds with midpoints in the ") + what + " (" +
+                                std::to_string(regions.size()) + " profile layers), mean N_b = " +
+                                std::to_string(nb / static_cast<double>(q.size())));
+  };
+  pooled(bed, "Q6_sqrtNb_bed", "bed below the onset");
+  pooled(flowing, "Q6_sqrtNb_flowing", "flowing layers above the onset");
+}
 
 /// Linear interpolation of layer values (clamped beyond the first and last centre).
 double interpolate(const std::vector<double>& zc, const std::vector<double>& v, double z) {
@@ -781,8 +868,16 @@ json RunAnalysis::record(const std::string& summary_json) const {
           measurement(slip / dv, 0.5 * std::hypot(vx[0].error, vx[nl - 1].error) / dv,
                       "wall layer's speed relative to its wall beyond the no-slip line, over the "
                       "wall speed difference, mean of both walls");
+      // A loaded top wall's plane at its mean height (the summary's displacement top_z).
+      double top_z = walls[1].plane_z;
+      if (const json w = s.value("walls", json::object()); w.is_object() && w.contains("top") &&
+          w["top"].is_object() && w["top"].value("top_z", json()).is_number())
+        top_z += w["top"]["top_z"].get<double>();
+      bed_and_flowing_layers(m.bonds->series(), lp, walls, top_z, meas);
     } else {
-      for (const char* k : {"wall_T_ratio", "wall_slip_star", "local_shear_rate_star", "D_star_z_local"})
+      for (const char* k : {"wall_T_ratio", "wall_slip_star", "local_shear_rate_star", "D_star_z_local",
+                            "bed_thickness", "flowing_thickness", "Q6_sqrtNb_bed", "Q6_sqrtNb_flowing",
+                            "flow_speed_max"})
         meas[k] = measurement(kNaN, kNaN, "no walls in this scene");
     }
   }
@@ -865,6 +960,12 @@ json RunAnalysis::record(const std::string& summary_json) const {
     info["beta0"] = r->beta0;
   }
   info["engine"] = m.scene.engine == core::EngineKind::kDem ? "dem" : "edmd";
+  if (const double g = m.scene.gravity().norm(); g > 0.0) {
+    // Under gravity (Fig. 20): the paper's sigma gamma_dot^2 / g, and sigma for axes in cm.
+    const double rate = m.scene.shear_rate();
+    info["shear_over_gravity"] = m.scene.particles.diameter * rate * rate / g;
+    info["diameter_m"] = m.scene.particles.diameter;
+  }
   if (m.scene.engine == core::EngineKind::kDem) {
     // The DEM's laws are its own keys (the collision keys above describe hard spheres).
     const auto& d = m.scene.dem;

@@ -16,7 +16,7 @@
 namespace granular::compare::validation {
 
 /// Version of the analysis settings below; part of the run cache key (bump when they change).
-inline constexpr int kAnalysisVersion = 5;  // 5: blocking-analysis errors
+inline constexpr int kAnalysisVersion = 6;  // 6: bed and flowing layers (Fig. 20)
 
 /// Settings shared by all runs (reduced units).
 struct AnalysisSettings {

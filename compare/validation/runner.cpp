@@ -641,6 +641,7 @@ std::string format_table(const SuiteResult& r, bool md) {
     std::string dev = std::isfinite(c.verdict.relative)
                           ? (c.verdict.relative >= 0 ? "+" : "") + f(100.0 * c.verdict.relative, 3) + "%"
                           : (c.reference.low ? f(c.verdict.deviation, 3) : "n/a");
+    if (!std::isfinite(c.measured.value)) dev = "n/a";
     if (c.status == "ERROR") dev = "-";
     const std::string status = c.status + (c.cached ? " (cached)" : "");
     if (md) {

@@ -1,6 +1,6 @@
 // Tier T1 (regression, ~5 s): the validation analysis of a run between walls (compare/
 // validation/run_analysis): the centre-density profile holds every grain, S(k_z), Q6 per third
-// of the gap and the central-tracer D_z are measured; an unbounded run has none of the
+// of the gap, the central-tracer D_z and the bed / flowing-layer measures are measured; an unbounded run has none of the
 // wall-only observables; the wall-stress signal of the report agrees with the summary's. The
 // start is the random dense packing.
 #include <gtest/gtest.h>
@@ -78,6 +78,18 @@ TEST(BoundedAnalysis, CentreDensityHoldsEveryGrainAndTheWallObservablesAreMeasur
             std::string::npos);
   // A fluid at phi = 0.45: Q6 of each third far below a crystal's (FCC 0.5745).
   for (const char* k : {"Q6_bottom", "Q6_centre", "Q6_top"}) EXPECT_LT(value(rec, k), 0.2) << k;
+  // Fig. 20's measures in a fluid sheared by both walls: the flow starts at the bottom wall
+  // (10 % of the speed difference within the first layer, about 1.3 sigma from the plane), the
+  // flowing layers fill the rest of the gap to the top wall particles' lower surface, and their
+  // bonds are disordered (Q6 sqrt(N_b) of order 1, against 50 or more for the layered gaps of
+  // Figs. 12-14); the top layer nearly follows its wall (Fig. 10: about 0.9).
+  const double lz = box[2].get<double>();
+  EXPECT_LT(value(rec, "bed_thickness"), 1.5);
+  EXPECT_GT(value(rec, "bed_thickness"), 0.0);
+  EXPECT_NEAR(value(rec, "bed_thickness") + value(rec, "flowing_thickness"), lz - 0.5, 1e-9);
+  EXPECT_LT(value(rec, "Q6_sqrtNb_flowing"), 10.0);
+  EXPECT_GT(value(rec, "flow_speed_max"), 0.7);
+  EXPECT_LT(value(rec, "flow_speed_max"), 1.0);
 
   // The report's P*(t) runs from t = 0; over production its mean is the summary's wall stress
   // (the same collisions in the same bins: 80 bins of 0.25 from t* = 5, 20 blocks of 4).
@@ -123,7 +135,8 @@ TEST(BoundedAnalysis, UnboundedRunHasNoWallObservables) {
   EXPECT_FALSE(rec.at("arrays").contains("centre_density"));
   EXPECT_FALSE(rec.at("arrays").contains("wall_signal"));
   EXPECT_TRUE(std::isfinite(value(rec, "S_kz_peak")));
-  for (const char* k : {"Q6_centre", "D_star_z_local", "wall_slip_star", "mixing_profile_rms"})
+  for (const char* k : {"Q6_centre", "D_star_z_local", "wall_slip_star", "mixing_profile_rms",
+                        "bed_thickness", "flowing_thickness", "Q6_sqrtNb_flowing", "flow_speed_max"})
     EXPECT_TRUE(std::isnan(value(rec, k))) << k;
 }
 
