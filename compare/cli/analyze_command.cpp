@@ -2,12 +2,13 @@
 /// `granular analyze FILE.h5 <observable> [options] [--json]`: off-line analysis of an H5MD
 /// trajectory written by `granular run --out` (sim/io/h5md_writer.hpp layout), frame by frame,
 /// with the same observables the on-line validation uses (sim/core/observables/).
-/// Observables: profiles | pdf | q6 | msd | mixing | sk. Free times need every collision and are
-/// on-line only (`granular validate`, or an observer attached to a run).
+/// Observables: profiles | pdf | q6 | msd | mixing | sk; `export` writes the frames for viewers
+/// (sim/io/frame_export.hpp). Free times need every collision and are on-line only (`granular validate`, or an observer attached to a run).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -17,6 +18,7 @@
 
 #include "compare/cli/commands.hpp"
 #include "compare/signal_json.hpp"
+#include "sim/core/error.hpp"
 #include "sim/core/observables/bond_order.hpp"
 #include "sim/core/observables/displacement.hpp"
 #include "sim/core/observables/layer_profiles.hpp"
@@ -25,6 +27,8 @@
 #include "sim/core/observables/structure_factor.hpp"
 #include "sim/core/observables/velocity_pdf.hpp"
 #include "sim/core/observables/wavelet.hpp"
+#include "sim/io/atomic_file.hpp"
+#include "sim/io/frame_export.hpp"
 #include "sim/io/hdf5.hpp"
 #include "compare/validation/json_number.hpp"
 
@@ -55,6 +59,11 @@ struct AnalyzeArgs {
   double omega0 = 6.0;
   std::size_t max_times = 1000;  ///< cwt --json: modulus map columns at most
   bool json_out = false;
+  // export:
+  std::string format = "extxyz";
+  std::string output;
+  bool unwrapped = false;
+  bool force = false;
 };
 
 void print(const json& j, bool as_json, const std::string& text) {
@@ -247,7 +256,16 @@ class H5mdTrajectory {
     bounded_ = box.attr_string_array("boundary").at(2) == "none";
     if (bounded_ && box.has_attr("flow_offset")) flow_offset_ = box.attr_double("flow_offset");
     times_ = p.open_dataset("position/time").read<double>();
+    if (p.exists("position/step")) steps_ = p.open_dataset("position/step").read<std::int64_t>();
+    const h5::Group units = params.open_group("units");
+    length_m_ = units.attr_double("length_m");
+    time_s_ = units.attr_double("time_s");
   }
+  /// The step number of frame f (0 when the file has none).
+  [[nodiscard]] std::int64_t step(std::size_t f) const { return f < steps_.size() ? steps_[f] : 0; }
+  /// The reduced units: sigma in m and the time unit in s.
+  [[nodiscard]] double length_m() const { return length_m_; }
+  [[nodiscard]] double time_s() const { return time_s_; }
   [[nodiscard]] std::size_t frames() const { return times_.size(); }
   [[nodiscard]] const std::vector<double>& times() const { return times_; }
   [[nodiscard]] double shear_rate() const { return shear_rate_; }
@@ -291,6 +309,8 @@ class H5mdTrajectory {
   bool bounded_ = false;
   double flow_offset_ = 0.0;
   std::vector<double> times_;
+  std::vector<std::int64_t> steps_;
+  double length_m_ = 1.0, time_s_ = 1.0;
 };
 
 /// Frames in [t_from, t_to]; for time-correlation observables, the longest run of equally
@@ -312,6 +332,52 @@ std::vector<std::size_t> select_frames(const H5mdTrajectory& t, const AnalyzeArg
   return out;
 }
 
+/// `export`: the selected frames as extended XYZ or a LAMMPS dump, written to a temporary file
+/// and renamed over --output when complete (an existing file only with --force).
+void export_frames(const H5mdTrajectory& traj, const AnalyzeArgs& a) {
+  const io::ExportFormat format = io::parse_export_format(a.format);
+  if (a.output.empty()) throw std::runtime_error("export needs --output FILE");
+  if (!a.force && std::filesystem::exists(a.output))
+    throw std::runtime_error("export: '" + a.output + "' exists (use --force to replace it)");
+  const std::vector<std::size_t> frames = select_frames(traj, a, false, nullptr);
+  if (frames.empty()) throw std::runtime_error("no frames in the requested time window");
+  io::ExportOptions o;
+  o.unwrapped = a.unwrapped;
+  o.length_unit = core::format_value(traj.length_m()) + " m";
+  o.time_unit = core::format_value(traj.time_s()) + " s";
+  const std::string tmp = a.output + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("export: cannot create '" + tmp + "'");
+    try {
+      for (const std::size_t f : frames) {
+        o.step = traj.step(f);
+        const core::ParticleState s = traj.frame(f);
+        if (format == io::ExportFormat::kExtxyz)
+          io::write_extxyz_frame(out, s, o);
+        else
+          io::write_lammps_dump_frame(out, s, o);
+      }
+      out.flush();
+      if (!out) throw std::runtime_error("export: write to '" + tmp + "' failed");
+    } catch (...) {
+      out.close();
+      std::filesystem::remove(tmp);
+      throw;
+    }
+  }
+  io::commit_file_atomically(tmp, a.output);
+  json j = {{"file", a.file}, {"observable", "export"}, {"format", a.format}, {"output", a.output},
+            {"frames", frames.size()}, {"t_first", traj.times()[frames.front()]},
+            {"t_last", traj.times()[frames.back()]}, {"unwrapped", a.unwrapped}};
+  std::ostringstream txt;
+  txt << "# " << a.file << ": wrote " << frames.size() << " frame(s) as " << a.format << " to "
+      << a.output << " (" << (a.unwrapped ? "unwrapped" : "wrapped") << " positions, t* in ["
+      << traj.times()[frames.front()] << ", " << traj.times()[frames.back()] << "], units sigma = "
+      << o.length_unit << ", time " << o.time_unit << ")\n";
+  print(j, a.json_out, txt.str());
+}
+
 void analyze(const AnalyzeArgs& a) {
   if (is_signal_source(a.file)) {
     if (a.observable != "pdf" && a.observable != "cwt")
@@ -329,6 +395,10 @@ void analyze(const AnalyzeArgs& a) {
         "core::observables::FreeTimeObserver to a run");
   const H5mdTrajectory traj(a.file);
   if (traj.frames() == 0) throw std::runtime_error(a.file + ": no trajectory frames");
+  if (a.observable == "export") {
+    export_frames(traj, a);
+    return;
+  }
   const bool correlation = a.observable == "msd";
   std::string note;
   const std::vector<std::size_t> frames = select_frames(traj, a, correlation, &note);
@@ -525,15 +595,17 @@ void analyze(const AnalyzeArgs& a) {
 void add_analyze_command(CLI::App& app) {
   auto args = std::make_shared<AnalyzeArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "analyze", "Off-line observables of an H5MD trajectory (profiles, pdf, q6, msd, mixing, sk)");
+      "analyze",
+      "Off-line observables of an H5MD trajectory (profiles, pdf, q6, msd, mixing, sk), or its "
+      "frames exported for viewers (export)");
   cmd->add_option("file", args->file,
                   "trajectory.h5 written by `granular run --out`; or a signal: FILE.csv (header, "
                   "then time [s], value) or FILE.h5:OBSERVABLE[k] (e.g. "
                   "trajectory.h5:wall_top/P_star_az[2])")
       ->required();
   cmd->add_option("observable", args->observable,
-                  "trajectory: profiles | pdf | q6 | msd | mixing | sk (free times: on-line only); "
-                  "signal: pdf | cwt")
+                  "trajectory: profiles | pdf | q6 | msd | mixing | sk (free times: on-line only) | "
+                  "export (frames as extxyz or a LAMMPS dump, --format, --output); signal: pdf | cwt")
       ->required();
   cmd->add_option("--layers", args->layers, "Layers along z (profiles, pdf, mixing)")->capture_default_str();
   cmd->add_option("--cutoff", args->cutoff, "Q6 bond cutoff in sigma")->capture_default_str();
@@ -552,6 +624,11 @@ void add_analyze_command(CLI::App& app) {
   cmd->add_option("--period-max", args->period_max, "cwt: largest period [s] (default duration / 3)");
   cmd->add_option("--omega0", args->omega0, "cwt: Morlet centre frequency")->capture_default_str();
   cmd->add_option("--max-times", args->max_times, "cwt --json: modulus map columns at most")->capture_default_str();
+  cmd->add_option("--format", args->format, "export: extxyz | lammps-dump")->capture_default_str();
+  cmd->add_option("--output,-o", args->output, "export: the file to write");
+  cmd->add_flag("--unwrapped", args->unwrapped,
+                "export: positions continuous in time (image and Lees-Edwards shifts undone)");
+  cmd->add_flag("--force", args->force, "export: replace an existing --output file");
   cmd->add_flag("--json", args->json_out, "JSON output");
   cmd->callback([args] { analyze(*args); });
 }

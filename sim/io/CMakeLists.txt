@@ -5,6 +5,7 @@ add_library(granular_io STATIC
   checkpoint.cpp
   handover.cpp
   atomic_file.cpp
+  frame_export.cpp
 )
 add_library(granular::io ALIAS granular_io)
 target_link_libraries(granular_io PUBLIC granular_core

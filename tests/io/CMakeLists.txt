@@ -23,6 +23,17 @@ add_test(NAME scene_fuzz
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scene_fuzz_test.py
           $<TARGET_FILE:granular> ${PROJECT_SOURCE_DIR} 400 20020)
 set_tests_properties(scene_fuzz PROPERTIES LABELS fuzz TIMEOUT 180)
+# `granular analyze FILE.h5 export` read back by ASE (extended XYZ, LAMMPS dump) against the
+# H5MD frames read with h5py: pytest from Debian's python3 (python3-pytest, python3-ase).
+add_test(NAME frame_export_pytest
+  COMMAND /usr/bin/python3 -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/test_frame_export.py
+          --granular $<TARGET_FILE:granular> -q -p no:cacheprovider)
+set_tests_properties(frame_export_pytest PROPERTIES LABELS regression TIMEOUT 120
+  ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+granular_add_test(test_io_frame_export
+  SOURCES test_frame_export.cpp
+  LIBS granular::io
+  LABELS unit)
 granular_add_test(test_io_atomic_file
   SOURCES test_atomic_file.cpp
   LIBS granular::io
