@@ -18,6 +18,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib import ticker  # noqa: E402
 
 
 def load(path, default=None):
@@ -157,6 +158,21 @@ def bounded_structure(bounded, save):
         ax.legend(fontsize=6)
     fig.suptitle("Figs. 10-13: layering and bond order between rough walls")
     save(fig, "fig12_bounded_structure.png")
+
+
+def readable_log_axes(fig):
+    """Log axes spanning fewer than three decades get labelled ticks at 1, 2 and 5 times each
+    power of ten (matplotlib labels only the powers, which leaves one or two labels on such an
+    axis and values that cannot be read off)."""
+    for ax in fig.axes:
+        for axis, scale, lim in ((ax.xaxis, ax.get_xscale(), ax.get_xlim()),
+                                 (ax.yaxis, ax.get_yscale(), ax.get_ylim())):
+            lo, hi = sorted(lim)
+            if scale != "log" or lo <= 0 or math.log10(hi / lo) >= 3:
+                continue
+            axis.set_major_locator(ticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+            axis.set_major_formatter(ticker.FuncFormatter(lambda v, _: "%g" % v))
+            axis.set_minor_formatter(ticker.NullFormatter())
 
 
 def runs_with(bounded, array):
@@ -430,6 +446,7 @@ def main(out):
     runs = {k: r for k, r in runs.items() if k not in bounded}
 
     def save(fig, name):
+        readable_log_axes(fig)
         fig.tight_layout()
         fig.savefig(os.path.join(out, name), dpi=110)
         plt.close(fig)
