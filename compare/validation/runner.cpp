@@ -90,12 +90,21 @@ class ProgressObserver final : public core::Observer {
 std::string short_scene(const core::Scene& s) {
   std::ostringstream o;
   o << "N=" << s.particles.count << " phi=" << s.particles.solid_fraction;
-  if (const auto* c = std::get_if<core::ConstantRestitution>(&s.restitution))
-    o << " e=" << c->e;
-  else
-    o << " e0=" << std::get<core::ImpactVelocityRestitution>(s.restitution).e0 << "(V)";
-  if (const auto* r = std::get_if<core::RoughWalton>(&s.tangential))
-    o << " mu=" << r->mu << " beta0=" << r->beta0;
+  if (s.engine == core::EngineKind::kDem) {
+    // The DEM's own contact laws (the collision keys describe hard spheres).
+    o << " dem " << s.dem.normal_model;
+    if (s.dem.normal_model == "hertz" && s.dem.hertz_damping == "restitution")
+      o << " e=" << s.dem.restitution;
+    o << " " << s.dem.tangential_model;
+    if (s.dem.mu > 0.0) o << " mu=" << s.dem.mu;
+  } else {
+    if (const auto* c = std::get_if<core::ConstantRestitution>(&s.restitution))
+      o << " e=" << c->e;
+    else
+      o << " e0=" << std::get<core::ImpactVelocityRestitution>(s.restitution).e0 << "(V)";
+    if (const auto* r = std::get_if<core::RoughWalton>(&s.tangential))
+      o << " mu=" << r->mu << " beta0=" << r->beta0;
+  }
   const core::UnitSystem u = core::reduced_units(s);
   o << " t*=" << s.run.equilibration / u.time << "+" << s.run.duration / u.time;
   return o.str();
