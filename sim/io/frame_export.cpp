@@ -19,10 +19,12 @@ core::Vec3 position(const core::ParticleState& s, std::size_t i, bool unwrapped)
   return unwrapped ? s.unwrapped(i) : s.x[i];
 }
 
-void check(const core::ParticleState& s) {
+void check(const core::ParticleState& s, const ExportOptions& o) {
   const std::size_t n = s.size();
   if (s.v.size() != n || s.species.size() != n || (!s.omega.empty() && s.omega.size() != n))
     throw std::invalid_argument("frame export: the state's arrays differ in length");
+  if (o.unwrapped && s.image.size() != n)
+    throw std::invalid_argument("frame export: unwrapped positions need the image counters");
 }
 
 }  // namespace
@@ -43,9 +45,7 @@ double export_tilt(const core::Box& box) {
 }
 
 void write_extxyz_frame(std::ostream& out, const core::ParticleState& s, const ExportOptions& o) {
-  check(s);
-  if (o.unwrapped && s.image.size() != s.size())
-    throw std::invalid_argument("frame export: unwrapped positions need the image counters");
+  check(s, o);
   const core::Vec3& L = s.box.length;
   const bool spins = !s.omega.empty();
   out << s.size() << "\n";
@@ -69,9 +69,7 @@ void write_extxyz_frame(std::ostream& out, const core::ParticleState& s, const E
 }
 
 void write_lammps_dump_frame(std::ostream& out, const core::ParticleState& s, const ExportOptions& o) {
-  check(s);
-  if (o.unwrapped && s.image.size() != s.size())
-    throw std::invalid_argument("frame export: unwrapped positions need the image counters");
+  check(s, o);
   const core::Vec3& L = s.box.length;
   const bool spins = !s.omega.empty();
   const double tilt = export_tilt(s.box);

@@ -221,12 +221,39 @@ std::complex<double> spherical_harmonic_reference(int l, int m, const Vec3& r) {
   return boost::math::spherical_harmonic(static_cast<unsigned>(l), m, theta, phi);
 }
 
-BondOrder bond_order(std::span<const Vec3> bond_vectors, int l) {
-  if (l < 0) throw std::invalid_argument("bond_order: l must be >= 0");
+namespace {
+
+/// Q_l from the sums over N_b bonds of Y_lm, m = 0..l (sum.size() = l + 1); the negative m
+/// follow from Y_{l,-m} = (-1)^m conj(Y_lm).
+BondOrder bond_order_from_sums(int l, std::span<const std::complex<double>> sum, std::size_t bonds) {
   const auto ul = static_cast<std::size_t>(l);
   BondOrder out;
   out.l = l;
-  out.bonds = bond_vectors.size();
+  out.bonds = bonds;
+  out.qlm.assign(2 * ul + 1, {0.0, 0.0});
+  if (bonds == 0) {
+    out.q = kNaN;
+    out.q_sqrt_nb = kNaN;
+    return out;
+  }
+  const double inv = 1.0 / static_cast<double>(bonds);
+  double s = 0.0;
+  for (int m = 0; m <= l; ++m) {
+    const std::complex<double> q = sum[static_cast<std::size_t>(m)] * inv;
+    out.qlm[static_cast<std::size_t>(l + m)] = q;
+    out.qlm[static_cast<std::size_t>(l - m)] = (m % 2 == 0 ? 1.0 : -1.0) * std::conj(q);
+    s += (m == 0 ? 1.0 : 2.0) * std::norm(q);
+  }
+  out.q = std::sqrt(4.0 * kPi / (2.0 * l + 1.0) * s);
+  out.q_sqrt_nb = out.q * std::sqrt(static_cast<double>(bonds));
+  return out;
+}
+
+}  // namespace
+
+BondOrder bond_order(std::span<const Vec3> bond_vectors, int l) {
+  if (l < 0) throw std::invalid_argument("bond_order: l must be >= 0");
+  const auto ul = static_cast<std::size_t>(l);
   std::vector<std::complex<double>> sum(ul + 1, {0.0, 0.0});  // m = 0..l
   std::vector<std::complex<double>> y(ul + 1);
   const std::vector<double> coeff = harmonic_coefficients(l);
@@ -234,24 +261,7 @@ BondOrder bond_order(std::span<const Vec3> bond_vectors, int l) {
     harmonics_with_coefficients(l, coeff, r, y);
     for (std::size_t m = 0; m <= ul; ++m) sum[m] += y[m];
   }
-  out.qlm.assign(2 * ul + 1, {0.0, 0.0});
-  if (out.bonds == 0) {
-    out.q = kNaN;
-    out.q_sqrt_nb = kNaN;
-    return out;
-  }
-  const double inv = 1.0 / static_cast<double>(out.bonds);
-  double s = 0.0;
-  for (int m = 0; m <= l; ++m) {
-    const std::complex<double> q = sum[static_cast<std::size_t>(m)] * inv;
-    out.qlm[static_cast<std::size_t>(l + m)] = q;
-    // Y_{l,-m} = (-1)^m conj(Y_lm)
-    out.qlm[static_cast<std::size_t>(l - m)] = (m % 2 == 0 ? 1.0 : -1.0) * std::conj(q);
-    s += (m == 0 ? 1.0 : 2.0) * std::norm(q);
-  }
-  out.q = std::sqrt(4.0 * kPi / (2.0 * l + 1.0) * s);
-  out.q_sqrt_nb = out.q * std::sqrt(static_cast<double>(out.bonds));
-  return out;
+  return bond_order_from_sums(l, sum, bond_vectors.size());
 }
 
 BondOrder bond_order(std::span<const Bond> bonds, int l) {
@@ -274,35 +284,25 @@ std::vector<Bond> bonds_in_slab(std::span<const Bond> bonds, std::span<const Vec
 BondOrder pooled_bond_order(const BondOrderSample& sample, std::span<const std::size_t> regions,
                             std::size_t degree, std::size_t degrees) {
   if (degree >= degrees) throw std::out_of_range("pooled_bond_order: degree index out of range");
-  BondOrder out;
-  std::vector<std::complex<double>> sum;
+  std::vector<std::complex<double>> sum;  // m = 0..l: sum over regions of N_b,r Q_lm,r
+  std::size_t bonds = 0;
+  int l = 0;
   for (const std::size_t r : regions) {
     const std::size_t k = r * degrees + degree;
     if (r >= sample.bonds.size() || k >= sample.qlm.size())
       throw std::out_of_range("pooled_bond_order: region index beyond the sample's");
-    const auto& q = sample.qlm[k];
-    if (sum.empty()) sum.assign(q.size(), {0.0, 0.0});
-    if (q.size() != sum.size()) throw std::invalid_argument("pooled_bond_order: degrees differ");
+    const auto& q = sample.qlm[k];  // m = -l..l
+    if (sum.empty()) {
+      l = static_cast<int>((q.size() - 1) / 2);
+      sum.assign(static_cast<std::size_t>(l) + 1, {0.0, 0.0});
+    }
+    if (q.size() != 2 * sum.size() - 1) throw std::invalid_argument("pooled_bond_order: degrees differ");
     const auto nb = static_cast<double>(sample.bonds[r]);
-    for (std::size_t m = 0; m < q.size(); ++m) sum[m] += nb * q[m];
-    out.bonds += sample.bonds[r];
+    for (std::size_t m = 0; m < sum.size(); ++m) sum[m] += nb * q[sum.size() - 1 + m];
+    bonds += sample.bonds[r];
   }
-  out.l = sum.empty() ? 0 : static_cast<int>((sum.size() - 1) / 2);
-  out.qlm.assign(sum.size(), {0.0, 0.0});
-  if (out.bonds == 0) {
-    out.q = kNaN;
-    out.q_sqrt_nb = kNaN;
-    return out;
-  }
-  const double inv = 1.0 / static_cast<double>(out.bonds);
-  double s = 0.0;
-  for (std::size_t m = 0; m < sum.size(); ++m) {
-    out.qlm[m] = sum[m] * inv;
-    s += std::norm(out.qlm[m]);
-  }
-  out.q = std::sqrt(4.0 * kPi / (2.0 * out.l + 1.0) * s);
-  out.q_sqrt_nb = out.q * std::sqrt(static_cast<double>(out.bonds));
-  return out;
+  if (sum.empty()) sum.assign(1, {0.0, 0.0});
+  return bond_order_from_sums(l, sum, bonds);
 }
 
 BondOrderObserver::BondOrderObserver(BondOrderOptions options)
