@@ -369,15 +369,15 @@ def cluster_figure(runs, save):
 
 
 def bounded_gravity_bed(bounded, save):
-    """Fig. 20 a, b: the runs under gravity. V_x over the top wall's (or its motor's) speed (solid
-    fraction in the inset) and T* against the height above the bottom wall plane in cm, with the bed's edge that
+    """Fig. 20 a, b: the runs under gravity. V_x over the top wall's (or its motor's) speed, the
+    solid fraction (the paper's inset, here a panel of its own so that it hides no data) and T*
+    against the height above the bottom wall plane in cm, with the bed's edge that
     `bed_thickness` reports and the paper's 3.2 cm."""
     runs = [(k, r) for k, r in sorted(bounded.items())
             if r.get("scene_info", {}).get("shear_over_gravity") and r.get("arrays", {}).get("profile")]
     if not runs:
         return
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
-    inset = axes[0].inset_axes([0.12, 0.5, 0.35, 0.42])
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.4))
     for n, (key, r) in enumerate(runs):
         p, info = r["arrays"]["profile"], r["scene_info"]
         cm = 100.0 * info["diameter_m"]
@@ -393,8 +393,10 @@ def bounded_gravity_bed(bounded, save):
                          yerr=[e / vtop if e is not None else None
                                for e in nan_none(p["velocity_x"]["error"])],
                          fmt="o-", ms=3, lw=0.8, color=c, label=lab)
-        inset.plot(h, nan_none(p["solid_fraction"]["mean"]), "o-", ms=2, lw=0.6, color=c)
-        axes[1].errorbar(h, nan_none(p["T"]["mean"]), yerr=nan_none(p["T"]["error"]), fmt="o-",
+        axes[1].errorbar(h, nan_none(p["solid_fraction"]["mean"]),
+                         yerr=nan_none(p["solid_fraction"]["error"]), fmt="o-", ms=3, lw=0.8,
+                         color=c, label=lab)
+        axes[2].errorbar(h, nan_none(p["T"]["mean"]), yerr=nan_none(p["T"]["error"]), fmt="o-",
                          ms=3, lw=0.8, color=c, label=lab)
         bed, _ = val(r["measurements"].get("bed_thickness"))
         if bed is not None and math.isfinite(bed):
@@ -404,12 +406,12 @@ def bounded_gravity_bed(bounded, save):
         ax.axvline(3.2, color="k", lw=0.8, ls=":", label="paper: bed 3.2 cm")
         ax.set_xlabel("height above the bottom wall plane (cm; dashed: the bed's edge)")
     axes[0].set_ylabel("<v_x> / V_top (top wall or motor)")
-    axes[1].set_ylabel("T*")
-    axes[1].set_yscale("log")
-    inset.set_title("solid fraction", fontsize=7)
-    inset.tick_params(labelsize=6)
-    axes[0].legend(fontsize=6, loc="lower right")
-    axes[1].legend(fontsize=6)
+    axes[1].set_ylabel("solid fraction (grains)")
+    axes[2].set_ylabel("T*")
+    axes[2].set_yscale("log")
+    axes[0].legend(fontsize=6, loc="upper left")
+    axes[1].legend(fontsize=6, loc="lower left")
+    axes[2].legend(fontsize=6, loc="lower right")
     fig.suptitle("Fig. 20 a, b: the ordered bed under gravity and the layers flowing over it")
     save(fig, "fig20_gravity_bed.png")
 
