@@ -3,7 +3,8 @@
 /// trajectory written by `granular run --out` (sim/io/h5md_writer.hpp layout), frame by frame,
 /// with the same observables the on-line validation uses (sim/core/observables/).
 /// Observables: profiles | pdf | q6 | msd | mixing | sk; `export` writes the frames for viewers
-/// (sim/io/frame_export.hpp). Free times need every collision and are on-line only (`granular validate`, or an observer attached to a run).
+/// (sim/io/frame_export.hpp). Free times need every collision and are on-line only
+/// (`granular validate`, or an observer attached to a run).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
