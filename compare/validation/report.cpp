@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -15,6 +14,7 @@
 
 #include "compare/validation/references.hpp"
 #include "sim/dem/binary_collision.hpp"
+#include "sim/io/atomic_file.hpp"
 #include "theory/radial_distribution.hpp"
 #include "compare/validation/json_number.hpp"
 
@@ -151,14 +151,12 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
   for (const auto& c : result.cases) names.push_back(c.name);
   const std::vector<const ValidationCase*> selected = select_cases(all, "all", names);
   {
-    std::ofstream tc(out / "theory_curves.json");
-    tc << theory_curves_json(selected) << "\n";
-    std::ofstream cc(out / "contact_curves.json");
-    cc << contact_curves_json() << "\n";
+    io::write_text_file_atomically((out / "theory_curves.json").string(),
+                                   theory_curves_json(selected) + "\n");
+    io::write_text_file_atomically((out / "contact_curves.json").string(), contact_curves_json() + "\n");
     json list = json::array();
     for (const auto& c : result.cases) list.push_back({{"name", c.name}, {"run", c.run}});
-    std::ofstream rc(out / "report_cases.json");
-    rc << list.dump(1) << "\n";
+    io::write_text_file_atomically((out / "report_cases.json").string(), list.dump(1) + "\n");
   }
   std::string figure_log;
   if (!opt.figure_script.empty()) {
@@ -345,8 +343,7 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
     md << "\n";
   }
   const fs::path path = out / "report.md";
-  std::ofstream file(path);
-  file << md.str();
+  io::write_text_file_atomically(path.string(), md.str());
   return path.string();
 }
 
