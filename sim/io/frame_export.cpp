@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cmath>
 #include <stdexcept>
+
+#include "sim/core/observables/periodic_geometry.hpp"
 
 namespace granular::io {
 namespace {
@@ -37,11 +38,7 @@ ExportFormat parse_export_format(const std::string& name) {
 
 double export_tilt(const core::Box& box) {
   if (box.bounded || box.shear_rate == 0.0) return 0.0;
-  const double lx = box.length[0];
-  double t = std::fmod(box.le_offset, lx);
-  if (t >= 0.5 * lx) t -= lx;
-  if (t < -0.5 * lx) t += lx;
-  return t;
+  return core::observables::wrap_centred(box.le_offset, box.length[0]);
 }
 
 void write_extxyz_frame(std::ostream& out, const core::ParticleState& s, const ExportOptions& o) {

@@ -14,14 +14,13 @@ std::optional<ShearBandOnset> shear_band_onset(std::span<const double> z,
   double z_prev = z_wall, u_prev = 0.0, e_prev = 0.0;
   const double du = v_other - v_wall;
   if (du == 0.0) return std::nullopt;
-  const double target = fraction;
   for (std::size_t k = 0; k < z.size(); ++k) {
     if (!(z[k] > z_prev)) throw std::invalid_argument("shear_band_onset: layer centres must increase away from the wall");
     // Speed relative to the wall, as a fraction of the difference across the gap.
     const double u = (v[k].mean - v_wall) / du;
     const double e = std::abs(v[k].error / du);
-    if (u >= target) {
-      const double w = (target - u_prev) / (u - u_prev);
+    if (u >= fraction) {
+      const double w = (fraction - u_prev) / (u - u_prev);
       const double slope = (u - u_prev) / (z[k] - z_prev);
       ShearBandOnset out;
       out.z = z_prev + w * (z[k] - z_prev);
