@@ -131,13 +131,15 @@ DriverState driver_state_of(const io::CheckpointData& ck) {
 
 /// The files a run writes into its output directory.
 bool is_run_output(const std::string& name) {
-  return name == "summary.json" || name == "checkpoint.h5" || name.rfind("trajectory", 0) == 0;
+  return name == "summary.json" || name == "checkpoint.h5" || name.rfind("trajectory", 0) == 0 ||
+         name.rfind("observables", 0) == 0;
 }
 
 /// Prepares out_dir: removes stale temporary files of an earlier, killed run and refuses a
 /// directory that already holds files, unless the run continues the checkpoint in that very
 /// directory (its files are then the run's own) or `force` is given.
-void prepare_output_dir(const RunOptions& opt, const std::string& trajectory_name) {
+void prepare_output_dir(const RunOptions& opt, const std::string& trajectory_name,
+                        const std::string& observables_name) {
   if (opt.out_dir.empty()) return;
   std::error_code ec;
   fs::create_directories(opt.out_dir, ec);
@@ -153,7 +155,9 @@ void prepare_output_dir(const RunOptions& opt, const std::string& trajectory_nam
   std::vector<std::string> present;
   for (const auto& entry : fs::directory_iterator(opt.out_dir)) {
     const std::string name = entry.path().filename().string();
-    if (continues_here && is_run_output(name) && name != trajectory_name) continue;
+    if (continues_here && is_run_output(name) && name != trajectory_name &&
+        name != observables_name)
+      continue;
     present.push_back(name);
   }
   if (present.empty() || opt.force) return;
@@ -421,9 +425,10 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     prev = driver_state_of(ck);
   }
   const std::int64_t segment = prev.segments + 1;
-  const std::string trajectory_name =
-      segment == 1 ? "trajectory.h5" : "trajectory_part" + std::to_string(segment) + ".h5";
-  prepare_output_dir(opt, trajectory_name);
+  const std::string part = segment == 1 ? "" : "_part" + std::to_string(segment);
+  const std::string trajectory_name = "trajectory" + part + ".h5";
+  const std::string observables_name = "observables" + part + ".h5";
+  prepare_output_dir(opt, trajectory_name, observables_name);
   const std::string ck_path = opt.out_dir.empty() ? "" : opt.out_dir + "/checkpoint.h5";
 
   // ---- engine ------------------------------------------------------------------------------
@@ -496,7 +501,10 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     h.units = units;
     h.seed = scene.seed;
     h.author = "granular run";
-    writer = std::make_unique<io::H5mdWriter>(opt.out_dir + "/" + trajectory_name, h);
+    io::H5mdOptions h5_options;
+    h5_options.observables_path = opt.out_dir + "/" + observables_name;
+    writer = std::make_unique<io::H5mdWriter>(opt.out_dir + "/" + trajectory_name, h, "all",
+                                              h5_options);
   }
 
   const auto t_loop = Clock::now();

@@ -125,6 +125,9 @@ Signal read_h5md_signal(const std::string& spec) {
   }
   const h5::File f = h5::File::open(file);
   const std::string group = "observables/" + name;
+  if (!f.exists("observables"))
+    throw std::runtime_error(file + ": no /observables in this file (runs write their time series to "
+                             "observables.h5 beside trajectory.h5): give OUT/observables.h5:" + name);
   if (!f.exists(group + "/value"))
     throw std::runtime_error(file + ": no observable '" + name + "' (/" + group + "/value)");
   const h5::Dataset value = f.open_dataset(group + "/value");
@@ -274,8 +277,12 @@ class H5mdTrajectory {
   [[nodiscard]] core::ParticleState frame(std::size_t f) const {
     core::ParticleState s;
     s.time = times_[f];
+    // Schema 2: the 3 x 3 matrix of edge vectors (rows); schema 1: the 3 edge lengths.
     const auto e = edges_.read_row<double>(f);
-    s.box.length = core::Vec3(e[0], e[1], e[2]);
+    if (e.size() == 9)
+      s.box.length = core::Vec3(e[0], e[4], e[8]);
+    else
+      s.box.length = core::Vec3(e.at(0), e.at(1), e.at(2));
     s.box.shear_rate = shear_rate_;
     s.box.bounded = bounded_;
     s.box.flow_offset = flow_offset_;
@@ -602,7 +609,7 @@ void add_analyze_command(CLI::App& app) {
   cmd->add_option("file", args->file,
                   "trajectory.h5 written by `granular run --out`; or a signal: FILE.csv (header, "
                   "then time [s], value) or FILE.h5:OBSERVABLE[k] (e.g. "
-                  "trajectory.h5:wall_top/P_star_az[2])")
+                  "observables.h5:wall_top/P_star_az[2])")
       ->required();
   cmd->add_option("observable", args->observable,
                   "trajectory: profiles | pdf | q6 | msd | mixing | sk (free times: on-line only) | "

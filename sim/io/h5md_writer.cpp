@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "sim/io/flatten.hpp"
+#include "sim/io/frame_export.hpp"
 
 namespace granular::io {
 namespace {
@@ -34,16 +35,13 @@ std::string unit_string(double factor, const std::string& symbols) {
   return std::string(buf.data(), res.ptr) + " " + symbols;
 }
 
-H5mdWriter::H5mdWriter(const std::string& path, const H5mdHeader& header,
-                       const std::string& particle_group, const H5mdOptions& options)
-    : path_(path), units_(header.units), group_name_(particle_group), options_(options) {
-  if (group_name_.empty() || group_name_.find('/') != std::string::npos) {
-    throw std::invalid_argument("H5MD particle group name '" + group_name_ +
-                                "' must be non-empty and contain no '/'");
-  }
-  file_ = h5::File::create(path);
+namespace {
 
-  const h5::Group h5md = file_.create_group("h5md");
+/// /h5md (version, author, creator, units module) and /parameters (run metadata, the resolved
+/// scene, the size of the reduced units): written into both files of a run.
+void write_metadata(const h5::File& file, const H5mdHeader& header, const std::string& group_name,
+                    const std::string& contents) {
+  const h5::Group h5md = file.create_group("h5md");
   h5md.set_attr("version", std::span<const std::int64_t>(kH5mdVersion));
   h5md.create_group("author").set_attr("name", header.author.empty() ? "unknown" : header.author);
   const h5::Group creator = h5md.create_group("creator");
@@ -53,21 +51,50 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdHeader& header,
   units_module.set_attr("version", std::span<const std::int64_t>(kUnitsModuleVersion));
   units_module.set_attr_vlen("system", "SI");
 
-  const h5::Group params = file_.create_group("parameters");
+  const h5::Group params = file.create_group("parameters");
   params.set_attr("schema", "granular-h5md");
   params.set_attr("schema_version", kH5mdSchemaVersion);
   params.set_attr("engine", header.engine);
   params.set_attr("code_version", header.code_version);
   params.set_attr("seed", header.seed);
-  params.set_attr("particle_group", group_name_);
+  params.set_attr("particle_group", group_name);
+  params.set_attr("contents", contents);
   params.write_string_dataset("scene_toml", header.scene_toml);
   const h5::Group units = params.create_group("units");
   units.set_attr("length_m", header.units.length);
   units.set_attr("mass_kg", header.units.mass);
   units.set_attr("time_s", header.units.time);
+  units.set_attr("description",
+                 "/particles is in reduced units without unit attributes: length sigma = "
+                 "length_m m, time time_s s, velocity sigma/time, spin 1/time (MDAnalysis: "
+                 "H5MDReader(path, convert_units=False)); /observables carry H5MD unit strings "
+                 "of scaled SI units");
+}
 
+}  // namespace
+
+H5mdWriter::H5mdWriter(const std::string& path, const H5mdHeader& header,
+                       const std::string& particle_group, const H5mdOptions& options)
+    : path_(path), units_(header.units), group_name_(particle_group), options_(options) {
+  if (group_name_.empty() || group_name_.find('/') != std::string::npos) {
+    throw std::invalid_argument("H5MD particle group name '" + group_name_ +
+                                "' must be non-empty and contain no '/'");
+  }
+  const bool separate = !options_.observables_path.empty();
+  if (separate && options_.observables_path == path) {
+    throw std::invalid_argument("H5MD observables file '" + path + "' is the trajectory file");
+  }
+  file_ = h5::File::create(path);
+  write_metadata(file_, header, group_name_, separate ? "particles" : "particles, observables");
   particles_ = file_.create_group("particles/" + group_name_);
-  observables_ = file_.create_group("observables");
+  if (separate) {
+    observables_file_ = h5::File::create(options_.observables_path);
+    write_metadata(observables_file_, header, group_name_, "observables");
+    observables_ = observables_file_.create_group("observables");
+    observables_file_.flush();
+  } else {
+    observables_ = file_.create_group("observables");
+  }
   file_.flush();
 }
 
@@ -85,6 +112,7 @@ void H5mdWriter::require_open() const {
 void H5mdWriter::flush() {
   require_open();
   file_.flush();
+  if (observables_file_.valid()) observables_file_.flush();
 }
 
 void H5mdWriter::close() {
@@ -98,6 +126,7 @@ void H5mdWriter::close() {
     }
   };
   attempt([&] { file_.flush(); });
+  if (observables_file_.valid()) attempt([&] { observables_file_.flush(); });
   // Datasets and groups before the file, so that the file closes last and for real.
   for (auto& [name, e] : observables_map_) {
     for (h5::Object* o : {static_cast<h5::Object*>(&e.step), static_cast<h5::Object*>(&e.time),
@@ -111,9 +140,12 @@ void H5mdWriter::close() {
   }
   attempt([&] { particles_.close(); });
   attempt([&] { observables_.close(); });
+  if (observables_file_.valid()) attempt([&] { observables_file_.close(); });
   attempt([&] { file_.close(); });
   if (!first_error.empty()) {
-    throw h5::Hdf5Error("H5MD file '" + path_ + "' is incomplete: " + first_error);
+    const std::string also =
+        options_.observables_path.empty() ? "" : " (or '" + options_.observables_path + "')";
+    throw h5::Hdf5Error("H5MD file '" + path_ + "'" + also + " is incomplete: " + first_error);
   }
 }
 
@@ -128,16 +160,14 @@ void H5mdWriter::create_trajectory(const core::ParticleState& state) {
   h5::DatasetOptions particle_series = scalar_series;
   particle_series.deflate = options_.deflate;
 
-  const std::string length_unit = unit_string(units_.length, "m");
-  const std::string time_unit = unit_string(units_.time, "s");
-
+  // The particle group is in the run's reduced units (sigma, the time unit, sigma/time), stated
+  // once in /parameters/units; its datasets carry no `unit` attribute (optional in H5MD), so that
+  // readers with a fixed unit table (MDAnalysis) read the values as they are.
   // position owns step and time; every other per-frame element hard-links them.
   const h5::Group position = particles_.create_group("position");
   step_ = position.create_dataset("step", h5::DType::kInt64, {0}, scalar_series);
   time_ = position.create_dataset("time", h5::DType::kFloat64, {0}, scalar_series);
-  time_.set_attr_vlen("unit", time_unit);
   position_ = position.create_dataset("value", h5::DType::kFloat64, {0, n, 3}, particle_series);
-  position_.set_attr_vlen("unit", length_unit);
 
   const auto element = [&](const std::string& name, h5::DType type,
                            const std::vector<std::uint64_t>& sample_shape,
@@ -148,17 +178,14 @@ void H5mdWriter::create_trajectory(const core::ParticleState& state) {
     return g.create_dataset("value", type, with_frames(sample_shape), opts);
   };
   velocity_ = element("velocity", h5::DType::kFloat64, {n, 3}, particle_series);
-  velocity_.set_attr_vlen("unit", unit_string(units_.length / units_.time, "m s-1"));
   image_ = element("image", h5::DType::kInt32, {n, 3}, particle_series);
   species_ = element("species", h5::DType::kUInt8, {n}, particle_series);
   if (has_spin_) {
     spin_ = element("spin", h5::DType::kFloat64, {n, 3}, particle_series);
-    spin_.set_attr_vlen("unit", unit_string(1.0 / units_.time, "s-1"));
     spin_.set_attr("description", "angular velocity omega of each particle (non-standard)");
   }
   if (has_le_shift_) {
     le_shift_ = element("le_shift_x", h5::DType::kFloat64, {n}, particle_series);
-    le_shift_.set_attr_vlen("unit", length_unit);
     le_shift_.set_attr("description",
                        "accumulated Lees-Edwards x shift from z wraps (non-standard); unwrapped "
                        "position = position + edges * image + (le_shift_x, 0, 0)");
@@ -183,10 +210,10 @@ void H5mdWriter::create_trajectory(const core::ParticleState& state) {
                  "mean of the two wall speeds along x (non-standard), in length/time: the "
                  "wall-to-wall linear profile is flow_offset + shear_rate z");
   }
-  edges_ = element("box/edges", h5::DType::kFloat64, {3}, scalar_series);
-  edges_.set_attr_vlen("unit", length_unit);
+  // H5MD: edges as a D x D matrix whose rows are the cell's edge vectors; the third one leans
+  // by the Lees-Edwards offset (folded into [-Lx/2, Lx/2), io::export_tilt).
+  edges_ = element("box/edges", h5::DType::kFloat64, {3, 3}, scalar_series);
   le_offset_ = element("box/lees_edwards_offset", h5::DType::kFloat64, {}, scalar_series);
-  le_offset_.set_attr_vlen("unit", length_unit);
   le_offset_.set_attr("description",
                       "Lees-Edwards image offset along x of the images across z = +-Lz/2, in "
                       "[0, Lx) (non-standard)");
@@ -223,7 +250,8 @@ void H5mdWriter::write_frame(const core::Sample& sample) {
   species_.append(std::span<const std::uint8_t>(s.species));
   if (has_spin_) spin_.append(flat_view(s.omega));
   if (has_le_shift_) le_shift_.append(std::span<const double>(s.le_shift_x));
-  const std::array<double, 3> edges = {s.box.length[0], s.box.length[1], s.box.length[2]};
+  const std::array<double, 9> edges = {s.box.length[0], 0.0, 0.0, 0.0, s.box.length[1], 0.0,
+                                       export_tilt(s.box), 0.0, s.box.length[2]};
   edges_.append(std::span<const double>(edges));
   le_offset_.append(std::span<const double>(&s.box.le_offset, 1));
   ++frames_;

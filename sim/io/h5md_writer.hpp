@@ -4,17 +4,21 @@
 /// Comp. Phys. Comm. 185, 1546 (2014); https://www.nongnu.org/h5md/), readable by h5py,
 /// pyh5md, VMD's h5md plugin and MDAnalysis.
 ///
-/// File layout (all values in reduced units: length sigma, mass m, time t_u; the `unit`
-/// attributes of the H5MD units module give the SI size of each reduced unit):
+/// File layout (all values in reduced units: length sigma, mass m, time t_u). /parameters/units
+/// gives the SI size of each reduced unit; the particle group carries no `unit` attributes
+/// (optional in H5MD), so that MDAnalysis reads it with convert_units=False; the observables
+/// carry H5MD unit strings of scaled SI units (e.g. "0.5 s"):
 ///
 ///     /h5md                       +version = [1, 1]
 ///          author                 +name
 ///          creator                +name = "granular", +version = <code version>
 ///          modules/units          +version = [1, 0], +system = "SI"
 ///     /parameters                 +engine, +code_version, +seed (uint64), +particle_group,
-///                                 +schema = "granular-h5md", +schema_version
+///                                 +schema = "granular-h5md", +schema_version,
+///                                 +contents ("particles", "observables" or both)
 ///          scene_toml             scalar string: the resolved scene source
-///          units                  +length_m, +mass_kg, +time_s (size of the reduced units)
+///          units                  +length_m, +mass_kg, +time_s (size of the reduced units),
+///                                 +description
 ///     /particles/<group>          (group name from the constructor, "all" by default)
 ///          position               {step, time, value[F][N][3]}  wrapped, in [-L/2, L/2)
 ///          velocity               {step, time, value[F][N][3]}  lab frame
@@ -28,9 +32,13 @@
 ///                                                               it) [non-standard]
 ///          box                    +dimension = 3, +boundary = ["periodic" x 3],
 ///                                 +shear_rate (reduced gamma_dot) [non-standard]
-///               edges             {step, time, value[F][3]}
+///               edges             {step, time, value[F][3][3]}  rows: the cell's edge vectors,
+///                                                               the third (tilt, 0, Lz) with the
+///                                                               Lees-Edwards offset folded into
+///                                                               [-Lx/2, Lx/2) as tilt
 ///               lees_edwards_offset {step, time, value[F]}  [non-standard]
-///     /observables/<name>         {step, time, value[K][...]}
+///     /observables/<name>         {step, time, value[K][...]}  (in the second file when
+///                                 H5mdOptions::observables_path is given)
 ///
 /// `step` and `time` of every per-frame element are hard links to those of `position`, as the
 /// H5MD specification requires for `image` and `box`. The trajectory `step` is the frame index
@@ -60,8 +68,11 @@
 namespace granular::io {
 
 /// Version of the granular-specific parts of the H5MD file (/parameters and the non-standard
-/// elements). Readers check /parameters@schema_version.
-inline constexpr std::int64_t kH5mdSchemaVersion = 1;
+/// elements). Readers check /parameters@schema_version. 2: the particle group without unit
+/// attributes (reduced units, /parameters/units) and box/edges as a 3 x 3 matrix with the
+/// Lees-Edwards tilt, and `granular run` writes /observables to observables.h5 (1: edges as the 3
+/// edge lengths, scaled SI unit strings, observables in the trajectory file).
+inline constexpr std::int64_t kH5mdSchemaVersion = 2;
 
 /// Run metadata written once into /h5md and /parameters.
 struct H5mdHeader {
@@ -75,6 +86,12 @@ struct H5mdHeader {
 
 struct H5mdOptions {
   int deflate = 0;  ///< gzip level 1..9 for the per-particle datasets; 0 = uncompressed
+  /// When given, /observables goes to this second H5MD file (same /h5md and /parameters) and the
+  /// trajectory file holds /particles only. MDAnalysis's H5MD reader reads every member of
+  /// /observables at the particle frame index, so a trajectory file whose observables are time
+  /// series on their own grid, or nested groups, does not open there; `granular run` therefore
+  /// writes trajectory.h5 and observables.h5.
+  std::string observables_path;
 };
 
 /// Observer that writes an H5MD file. The run driver calls write_frame at the snapshot interval
@@ -152,6 +169,7 @@ class H5mdWriter : public core::Observer {
   std::string group_name_;
   H5mdOptions options_;
   h5::File file_;  // declared before the datasets: destroyed (closed) after them
+  h5::File observables_file_;  // invalid unless options_.observables_path is given
   h5::Group particles_;
   h5::Group observables_;
   bool trajectory_created_ = false;

@@ -29,7 +29,7 @@ assert len(j["modulus"]) == 81 and len(j["modulus"][0]) == len(j["times_s"])
 PY
 "$G" run "$SRC/data/scenes/bounded_fig10.toml" --set particles.count=1500 --set run.equilibration_strain=0 \
   --set run.duration_strain=10 --set output.wall_stress_interval_strain=0.1 --out "$d/r" --quiet > /dev/null
-"$G" analyze "$d/r/trajectory.h5:wall_top/P_star_az[2]" pdf --json > "$d/pdf.json"
+"$G" analyze "$d/r/observables.h5:wall_top/P_star_az[2]" pdf --json > "$d/pdf.json"
 /usr/bin/python3 - "$d/pdf.json" "$d/r/summary.json" <<'PY'
 import json, sys
 p = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))
@@ -38,5 +38,8 @@ assert abs(mu - ref) <= 1e-9 * abs(ref), (mu, ref)
 assert p["samples"] == s["walls"]["bins"], (p["samples"], s["walls"]["bins"])
 assert p["gaussian"]["ks_distance"] > 0 and p["exponential"]["ks_distance"] > 0
 PY
-! "$G" analyze "$d/r/trajectory.h5:wall_top/P_star_az" pdf 2> "$d/err.txt"
+! "$G" analyze "$d/r/observables.h5:wall_top/P_star_az" pdf 2> "$d/err.txt"
 grep -q "choose one as wall_top/P_star_az\[k\]" "$d/err.txt"
+# The trajectory file holds particles only (MDAnalysis reads it); the error points to the other file.
+! "$G" analyze "$d/r/trajectory.h5:wall_top/P_star_az[2]" pdf 2> "$d/err.txt"
+grep -q "give OUT/observables.h5:wall_top/P_star_az" "$d/err.txt"

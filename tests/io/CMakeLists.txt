@@ -24,7 +24,8 @@ add_test(NAME scene_fuzz
           $<TARGET_FILE:granular> ${PROJECT_SOURCE_DIR} 400 20020)
 set_tests_properties(scene_fuzz PROPERTIES LABELS fuzz TIMEOUT 180)
 # `granular analyze FILE.h5 export` read back by ASE (extended XYZ, LAMMPS dump) against the
-# H5MD frames read with h5py: pytest from Debian's python3 (python3-pytest, python3-ase).
+# H5MD frames read with h5py, and the H5MD file read by MDAnalysis: pytest from Debian's python3
+# (python3-pytest, python3-ase, python3-mdanalysis).
 add_test(NAME frame_export_pytest
   COMMAND /usr/bin/python3 -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/test_frame_export.py
           --granular $<TARGET_FILE:granular> -q -p no:cacheprovider)

@@ -1,4 +1,5 @@
-"""Frames exported for viewers (`granular analyze FILE.h5 export`), read back with ASE.
+"""Frames exported for viewers (`granular analyze FILE.h5 export`), read back with ASE, and
+the H5MD trajectory itself read with MDAnalysis.
 
 Run by ctest (tests/io/CMakeLists.txt) as
     /usr/bin/python3 -m pytest tests/io/test_frame_export.py --granular BUILD/granular
@@ -37,17 +38,18 @@ def h5_frames(path):
         p = f["particles"][group]
         x = p["position/value"][()]
         img = p["image/value"][()]
-        edges = p["box/edges/value"][()]
+        cell = p["box/edges/value"][()]  # per frame: the edge vectors as rows
+        edges = np.array([np.diag(c) for c in cell])
         offset = p["box/lees_edwards_offset/value"][()]
         shift = p["le_shift_x/value"][()] if "le_shift_x" in p else np.zeros(x.shape[:2])
         spin = p["spin/value"][()] if "spin" in p else None
         frames = []
         for k in range(x.shape[0]):
-            unwrapped = x[k] + img[k] * edges[k]
+            unwrapped = x[k] + img[k] * edges[k]  # LE: the shift across z is in le_shift_x
             unwrapped[:, 0] += shift[k]
             frames.append(dict(t=p["position/time"][k], x=x[k], xu=unwrapped,
                                v=p["velocity/value"][k], w=None if spin is None else spin[k],
-                               species=p["species/value"][k], edges=edges[k],
+                               species=p["species/value"][k], edges=edges[k], cell=cell[k],
                                offset=float(np.ravel(offset[k])[0])))
         return frames
 
@@ -99,6 +101,28 @@ def test_extxyz_matches_the_h5md_frames(granular, sheared):
             np.testing.assert_array_equal(a.arrays["velo"], f["v"])
             np.testing.assert_array_equal(a.arrays["omega"], f["w"])
             np.testing.assert_array_equal(a.arrays["type"], f["species"])
+
+
+def test_h5md_reads_in_mdanalysis(granular, sheared):
+    """The trajectory itself opens in MDAnalysis (reduced units: convert_units=False): positions,
+    velocities, time and the triclinic box of every frame as written, to MDAnalysis's float32."""
+    from MDAnalysis.coordinates import H5MD as h5md  # python3-mdanalysis (.ci/deps)
+    _, h5 = sheared
+    frames = h5_frames(h5)
+    reader = h5md.H5MDReader(h5, convert_units=False)
+    assert reader.n_frames == len(frames)
+    eps = 2.0 ** -23  # float32 rounding
+    for ts, f in zip(reader, frames):
+        scale = np.abs(f["x"]).max()
+        np.testing.assert_allclose(ts.positions, f["x"], rtol=eps, atol=eps * scale)
+        np.testing.assert_allclose(ts.velocities, f["v"], rtol=eps, atol=eps * np.abs(f["v"]).max())
+        assert ts.time == pytest.approx(f["t"], rel=eps)
+        lx, ly, lz = f["edges"]
+        tilt = folded_tilt(f["offset"], lx)
+        np.testing.assert_array_equal(f["cell"], [[lx, 0, 0], [0, ly, 0], [tilt, 0, lz]])
+        c = np.hypot(tilt, lz)
+        expect = [lx, ly, c, 90.0, np.degrees(np.arccos(tilt / c)), 90.0]
+        np.testing.assert_allclose(ts.dimensions, expect, rtol=1e-6)
 
 
 def test_lammps_dump_matches_the_h5md_frames(granular, sheared):

@@ -232,7 +232,7 @@ TEST(H5mdWriter, TrajectoryElements) {
   EXPECT_EQ(shape_of(id, p + "species/value"), (std::vector<hsize_t>{nf, kN}));
   EXPECT_EQ(shape_of(id, p + "spin/value"), (std::vector<hsize_t>{nf, kN, 3}));
   EXPECT_EQ(shape_of(id, p + "le_shift_x/value"), (std::vector<hsize_t>{nf, kN}));
-  EXPECT_EQ(shape_of(id, p + "box/edges/value"), (std::vector<hsize_t>{nf, 3}));
+  EXPECT_EQ(shape_of(id, p + "box/edges/value"), (std::vector<hsize_t>{nf, 3, 3}));
   EXPECT_EQ(shape_of(id, p + "box/lees_edwards_offset/value"), (std::vector<hsize_t>{nf}));
   EXPECT_EQ(read_all<std::int64_t>(id, p + "position/step", H5T_NATIVE_INT64),
             (std::vector<std::int64_t>{0, 1, 2}));
@@ -275,17 +275,18 @@ TEST(H5mdWriter, TrajectoryElements) {
             (std::vector<std::string>{"periodic", "periodic", "periodic"}));
   EXPECT_TRUE(fixed);
   EXPECT_EQ(double_attr(id, p + "box", "shear_rate"), 1.0);
+  // The edge vectors as rows; the third leans by the Lees-Edwards offset.
   EXPECT_EQ(read_all<double>(id, p + "box/edges/value", H5T_NATIVE_DOUBLE),
-            (std::vector<double>{8, 9, 10, 8, 9, 10, 8, 9, 10}));
+            (std::vector<double>{8, 0, 0, 0, 9, 0, 0,   0, 10,  //
+                                 8, 0, 0, 0, 9, 0, 0.5, 0, 10,  //
+                                 8, 0, 0, 0, 9, 0, 1.0, 0, 10}));
   EXPECT_EQ(read_all<double>(id, p + "box/lees_edwards_offset/value", H5T_NATIVE_DOUBLE),
             (std::vector<double>{0.0, 0.5, 1.0}));
 
-  // Units module strings: sigma = 4.8 mm, t_u = 0.5 s, so velocities are in 0.0096 m/s.
-  EXPECT_EQ(string_attr(id, p + "position/value", "unit"), std::vector<std::string>{"0.0048 m"});
-  EXPECT_EQ(string_attr(id, p + "position/time", "unit"), std::vector<std::string>{"0.5 s"});
-  EXPECT_EQ(string_attr(id, p + "velocity/value", "unit"),
-            std::vector<std::string>{"0.0096 m s-1"});
-  EXPECT_EQ(string_attr(id, p + "spin/value", "unit"), std::vector<std::string>{"2 s-1"});
+  // The particle group is in reduced units with no unit attributes (stated in /parameters/units).
+  for (const char* e : {"position/value", "position/time", "velocity/value", "spin/value",
+                        "le_shift_x/value", "box/edges/value", "box/lees_edwards_offset/value"})
+    EXPECT_LE(H5Aexists_by_name(id, (p + e).c_str(), "unit", H5P_DEFAULT), 0) << e;
 }
 
 TEST(H5mdWriter, Observables) {
@@ -310,6 +311,32 @@ TEST(H5mdWriter, Observables) {
   EXPECT_EQ(string_attr(id, "/observables/stress/value", "unit"),
             std::vector<std::string>{"2.5 Pa"});
   EXPECT_EQ(shape_of(id, "/observables/mean_velocity/value"), (std::vector<hsize_t>{3, 3}));
+}
+
+TEST(H5mdWriter, ObservablesInTheirOwnFile) {
+  const ScratchDir dir;
+  const std::string traj = dir.file("trajectory.h5");
+  const std::string obs = dir.file("observables.h5");
+  H5mdOptions opt;
+  opt.observables_path = obs;
+  {
+    H5mdWriter w(traj, make_header(), "all", opt);
+    const auto frames = frames_with_le();
+    w.write_frame(core::Sample{frames[0], 10, 5, true});
+    w.write_observable("wall_top/P_star_az", 3, 0.5, core::Vec3(1.0, 2.0, 3.0));
+    w.close();
+  }
+  const FileId t = open_ro(traj);
+  EXPECT_GT(H5Lexists(*t, "/particles/all/position", H5P_DEFAULT), 0);
+  EXPECT_LE(H5Lexists(*t, "/observables", H5P_DEFAULT), 0);
+  const FileId o = open_ro(obs);
+  EXPECT_LE(H5Lexists(*o, "/particles", H5P_DEFAULT), 0);
+  EXPECT_GT(H5Lexists(*o, "/h5md", H5P_DEFAULT), 0);
+  EXPECT_EQ(read_all<double>(*o, "/observables/wall_top/P_star_az/value", H5T_NATIVE_DOUBLE),
+            (std::vector<double>{1.0, 2.0, 3.0}));
+  EXPECT_EQ(string_attr(*o, "/parameters", "contents"), std::vector<std::string>{"observables"});
+  EXPECT_EQ(string_attr(*t, "/parameters", "contents"), std::vector<std::string>{"particles"});
+  EXPECT_THROW(H5mdWriter(traj, make_header(), "all", H5mdOptions{0, traj}), std::invalid_argument);
 }
 
 TEST(H5mdWriter, OptionalElementsAbsentAndFinalFrame) {
@@ -420,7 +447,8 @@ with h5py.File(sys.argv[1], "r") as f:
     assert list(g["position/step"][:]) == [0, 1, 2]
     assert g["box"].attrs["dimension"] == 3
     assert [b.decode() for b in g["box"].attrs["boundary"]] == ["periodic"] * 3
-    assert g["box/edges/value"].shape == (3, 3)
+    assert g["box/edges/value"].shape == (3, 3, 3)
+    assert g["box/edges/value"][2, 2, 0] == 1.0
     assert np.array_equal(g["box/lees_edwards_offset/value"][:], [0.0, 0.5, 1.0])
     assert g["image/value"].dtype == np.int32 and g["species/value"].dtype == np.uint8
     assert g["velocity/step"].id == g["position/step"].id or \
@@ -428,7 +456,8 @@ with h5py.File(sys.argv[1], "r") as f:
     s = f["observables/stress/value"]
     assert s.shape == (3, 3, 3) and s[0, 0, 1] == 2.0 and s[0, 1, 0] == 4.0
     assert f["parameters/scene_toml"][()].decode().startswith("version = 1")
-    assert f["particles/all/position/value"].attrs["unit"] in ("0.0048 m", b"0.0048 m")
+    assert "unit" not in f["particles/all/position/value"].attrs
+    assert f["parameters/units"].attrs["length_m"] == 0.0048
     print("H5PY_OK", float(g["position/value"][1, 0, 0]).hex())
 )";
   const std::string cmd = python + " " + script + " " + path + " 2>&1";
