@@ -1,6 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 # C is required: FindHDF5 (COMPONENTS C) runs try_compile on a .c file.
 project(granular VERSION 0.1.0 LANGUAGES C CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -41,6 +42,46 @@ endif()
 add_subdirectory(theory)
 add_subdirectory(sim)
 add_subdirectory(compare)
+
+# ---- install: `cmake --install BUILD --prefix P` puts the libraries, headers, the program and a
+# CMake package config, so another project does find_package(granular CONFIG REQUIRED) and links
+# granular::theory and granular::sim (tests/downstream is such a project).
+set(GRANULAR_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/granular)
+foreach(t theory core edmd dem io sim)
+  set_target_properties(granular_${t} PROPERTIES EXPORT_NAME ${t})
+endforeach()
+install(TARGETS granular_theory granular_core granular_edmd granular_dem granular_io granular_sim
+  EXPORT granularTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS granular RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY theory sim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/granular
+  FILES_MATCHING PATTERN "*.hpp")
+# What `granular validate` reads, in the source tree's layout (cli::resource_root).
+install(DIRECTORY data/validation data/scenes data/examples
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/granular/data)
+install(FILES compare/report/make_figures.py DESTINATION ${CMAKE_INSTALL_DATADIR}/granular/compare/report)
+install(EXPORT granularTargets NAMESPACE granular:: DESTINATION ${GRANULAR_CMAKE_DIR})
+# The libraries are static: a consumer links their private dependencies too, so the config finds
+# them again (the same packages as above).
+file(RELATIVE_PATH GRANULAR_CONFIG_TO_BIN /p/${GRANULAR_CMAKE_DIR} /p/${CMAKE_INSTALL_BINDIR})
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/granularConfig.cmake @ONLY CONTENT [=[
+include(CMakeFindDependencyMacro)
+find_dependency(Eigen3 3.4 NO_MODULE)
+find_dependency(SUNDIALS 6.4 COMPONENTS arkode cvode nvecserial)
+find_dependency(GSL)
+find_dependency(Boost 1.74)
+find_dependency(HDF5 COMPONENTS C)
+find_dependency(nlohmann_json 3.11)
+find_dependency(tomlplusplus)
+find_dependency(Threads)
+include("${CMAKE_CURRENT_LIST_DIR}/granularTargets.cmake")
+get_filename_component(granular_PROGRAM "${CMAKE_CURRENT_LIST_DIR}/@GRANULAR_CONFIG_TO_BIN@/granular" ABSOLUTE)
+]=])
+include(CMakePackageConfigHelpers)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/granularConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/granularConfig.cmake
+  ${PROJECT_BINARY_DIR}/granularConfigVersion.cmake DESTINATION ${GRANULAR_CMAKE_DIR})
 
 if(GRANULAR_BUILD_TESTING)
   enable_testing()

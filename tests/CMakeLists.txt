@@ -15,3 +15,8 @@ add_subdirectory(dem)
 add_subdirectory(io)
 add_subdirectory(theory)
 add_subdirectory(compare)
+
+# `cmake --install` of this build, and a downstream project built against the installed package.
+add_test(NAME install_downstream
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_downstream PROPERTIES LABELS regression TIMEOUT 300)

@@ -18,6 +18,7 @@ add_library(granular_theory STATIC
   cooling.cpp
 )
 add_library(granular::theory ALIAS granular_theory)
-target_include_directories(granular_theory PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(granular_theory PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/granular>)
 target_link_libraries(granular_theory PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial GSL::gsl Boost::headers granular_warnings)
+  PRIVATE SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial GSL::gsl Boost::headers $<BUILD_INTERFACE:granular_warnings>)

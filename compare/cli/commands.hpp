@@ -1,6 +1,8 @@
 #pragma once
 /// @file commands.hpp
 /// Each `granular` subcommand registers itself on the CLI11 app. One file per verb.
+#include <string>
+
 namespace CLI {
 class App;
 }
@@ -9,6 +11,11 @@ namespace granular::cli {
 
 /// Version string recorded in every output (git describe at configure time).
 const char* code_version();
+
+/// Where the validation cases, scenes and the figure script are: `<prefix>/share/granular` for an
+/// installed program (`<prefix>/bin/granular`), else the source tree it was built from. Both hold
+/// data/validation, data/scenes and compare/report/make_figures.py.
+const std::string& resource_root();
 
 void add_run_command(CLI::App& app);       // run_command.cpp      (issue 2, 5)
 // COMMANDS: each area adds its declaration below this line.

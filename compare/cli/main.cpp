@@ -2,10 +2,26 @@
 /// The `granular` command-line program: run, theory, contact, validate, analyze.
 #include <CLI/CLI.hpp>
 #include <exception>
+#include <filesystem>
 #include <new>
 #include <iostream>
+#include <string>
+#include <system_error>
 
 #include "compare/cli/commands.hpp"
+
+const std::string& granular::cli::resource_root() {
+  static const std::string root = [] {
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      const std::filesystem::path share = exe.parent_path().parent_path() / "share" / "granular";
+      if (std::filesystem::is_directory(share / "data" / "validation", ec)) return share.string();
+    }
+    return std::string(GRANULAR_SOURCE_DIR);
+  }();
+  return root;
+}
 
 int main(int argc, char** argv) {
   CLI::App app{"granular: simulations of sheared granular flows checked against kinetic theory"};

@@ -30,7 +30,7 @@ struct ValidateArgs {
   bool force = false;
   bool no_figures = false;
   bool list = false;
-  std::string cases = std::string(GRANULAR_SOURCE_DIR) + "/data/validation";
+  std::string cases = resource_root() + "/data/validation";
   double progress = 30.0;
   std::string command_line;
 };
@@ -73,7 +73,7 @@ void validate(const ValidateArgs& a) {
   ro.out_dir = opt.out_dir;
   ro.case_dir = a.cases;
   ro.figure_script =
-      a.no_figures ? "" : std::string(GRANULAR_SOURCE_DIR) + "/compare/report/make_figures.py";
+      a.no_figures ? "" : resource_root() + "/compare/report/make_figures.py";
   ro.code_version = code_version();
   ro.suite = suite;
   ro.command_line = a.command_line;

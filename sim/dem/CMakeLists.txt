@@ -12,4 +12,4 @@ add_library(granular_dem STATIC
 )
 add_library(granular::dem ALIAS granular_dem)
 target_link_libraries(granular_dem PUBLIC granular_core
-  PRIVATE SUNDIALS::arkode SUNDIALS::nvecserial Boost::headers Threads::Threads granular_warnings)
+  PRIVATE SUNDIALS::arkode SUNDIALS::nvecserial Boost::headers Threads::Threads $<BUILD_INTERFACE:granular_warnings>)

@@ -4,7 +4,7 @@ add_library(granular_edmd STATIC
   scan_kernel.cpp
 )
 add_library(granular::edmd ALIAS granular_edmd)
-target_link_libraries(granular_edmd PUBLIC granular_core Boost::headers GSL::gsl PRIVATE granular_warnings)
+target_link_libraries(granular_edmd PUBLIC granular_core Boost::headers GSL::gsl PRIVATE $<BUILD_INTERFACE:granular_warnings>)
 # sqrt in the collision scan never sees a negative argument: without errno handling it compiles to
 # a single instruction, with no error branch or library call. Nothing reads the floating-point
 # exception flags, so the compiler may also select between FP values without branches
