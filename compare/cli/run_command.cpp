@@ -81,7 +81,7 @@ void add_run_command(CLI::App& app) {
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("--out", args->out,
-                  "Output directory: summary.json, trajectory.h5 (H5MD), checkpoint.h5; must be "
+                  "Output directory: summary.json, trajectory.h5 and observables.h5 (H5MD), checkpoint.h5; must be "
                   "empty unless --force (or the directory of the --resume checkpoint)");
   cmd->add_option("--resume", args->resume,
                   "Continue from a checkpoint (bit for bit on the same build); --set may change "

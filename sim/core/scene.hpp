@@ -137,9 +137,13 @@ struct InitialState {
   double noise = 0.08;        ///< paper: small random part of order 0.08 gamma_dot Lz
   double temperature = 0.0;   ///< theta = <C^2>/3 [m^2/s^2] for kMaxwell
   Colouring colouring = Colouring::kHalves;
-  /// Start from another run's final state: the path of its checkpoint.h5 (io/handover.hpp);
-  /// empty for a new state built from the keys above, which are then not used.
+  /// Start from another run's final state: the path of its checkpoint.h5, or a state written by
+  /// another code, an extended XYZ file (.xyz, .extxyz) or a LAMMPS data file (.data, .lmp)
+  /// (io/handover.hpp); empty for a new state built from the keys above, which are then not used.
   std::string from;
+  /// Units of an extended XYZ or LAMMPS file: kReduced (sigma and the scene's time unit, unless
+  /// the file states length_unit / time_unit as the toolkit's export does) or kSi (m, s).
+  enum class FileUnits { kReduced, kSi } from_units = FileUnits::kReduced;
 };
 
 // ---- run control -------------------------------------------------------------------------

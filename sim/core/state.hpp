@@ -37,6 +37,10 @@ struct Box {
   /// at time t a wall is displaced by wall_shift_x + velocity t). 0 for a new run; a run that
   /// starts from another run's state (initial.from) carries that run's wall positions over.
   std::array<double, 2> wall_shift_x{0.0, 0.0};
+  /// Lees-Edwards: the image offset at t = 0, in [0, Lx) (at time t the offset is
+  /// le_offset_t0 + shear_rate Lz t, folded into [0, Lx)). 0 for a new run; a run that starts
+  /// from a sheared state of another run or code (initial.from) carries its offset over.
+  double le_offset_t0 = 0.0;
 };
 
 /// Synchronised particle state (all particles at `time`).

@@ -592,7 +592,7 @@ class EdmdEngine final : public core::Engine {
   [[nodiscard]] double offset(double t) const {
     if (phys_.shear_rate == 0.0) return 0.0;
     const double lx = box_.length[0];
-    const double s = phys_.shear_rate * box_.length[kGradient] * t;
+    const double s = box_.le_offset_t0 + phys_.shear_rate * box_.length[kGradient] * t;
     double d = s - lx * std::floor(s * inv_len_[0]);
     if (d >= lx) d -= lx;
     if (d < 0.0) d += lx;

@@ -6,6 +6,7 @@ add_library(granular_io STATIC
   handover.cpp
   atomic_file.cpp
   frame_export.cpp
+  particle_file.cpp
 )
 add_library(granular::io ALIAS granular_io)
 target_link_libraries(granular_io PUBLIC granular_core

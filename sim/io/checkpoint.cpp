@@ -193,6 +193,7 @@ void build(h5::File file, const CheckpointSource& src) {
   state.set_attr("bounded", static_cast<std::int64_t>(s.box.bounded ? 1 : 0));
   state.set_attr("flow_offset", s.box.flow_offset);
   state.set_attr("wall_shift_x", std::span<const double>(s.box.wall_shift_x));
+  state.set_attr("le_offset_t0", s.box.le_offset_t0);
   state.set_attr("particle_count", static_cast<std::int64_t>(n));
   const std::array<double, 3> box = {s.box.length[0], s.box.length[1], s.box.length[2]};
   put_dataset(state, "box_length", std::span<const double>(box));
@@ -448,6 +449,8 @@ CheckpointData read_checkpoint(const std::string& path) {
     if (w.size() != 2) r.fail("/state@wall_shift_x", "expected 2 values");
     s.box.wall_shift_x = {w[0], w[1]};
   }
+  // Written since states of other codes could carry a Lees-Edwards offset; absent means 0.
+  if (state.has_attr("le_offset_t0")) s.box.le_offset_t0 = r.attr_double(state, "/state", "le_offset_t0");
   const auto [box, box_n] = r.array<double>("/state/box_length", h5::DType::kFloat64, {});
   if (box_n != 3) r.fail("/state/box_length", "expected 3 values");
   s.box.length = {box[0], box[1], box[2]};

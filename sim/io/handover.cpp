@@ -1,13 +1,17 @@
 #include "sim/io/handover.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <sstream>
 
 #include "sim/core/engine.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/state_check.hpp"
 #include "sim/core/walls.hpp"
 #include "sim/io/checkpoint.hpp"
+#include "sim/io/particle_file.hpp"
 #include "sim/io/scene_file.hpp"
 
 namespace granular::io {
@@ -15,6 +19,8 @@ namespace {
 
 constexpr double kGeometryTolerance = 1e-9;  ///< relative, box edges and wall sites
 constexpr double kOverlapTolerance = 1e-9;   ///< hard spheres, in sigma
+/// Relative, box edges and diameters of text files (ASE writes 8 decimals, LAMMPS 16 digits).
+constexpr double kFileTolerance = 1e-6;
 
 [[noreturn]] void mismatch(const std::string& path, const std::string& what) {
   throw core::SceneError("initial.from", '"' + path + '"', what);
@@ -52,12 +58,170 @@ void check_wall_overlaps(const core::ParticleState& s, const std::vector<core::W
   }
 }
 
+/// d folded into [0, l).
+double fold(double d, double l) {
+  d -= l * std::floor(d / l);
+  if (d >= l) d -= l;
+  return d;
+}
+
+/// The engines' own checks of a start state, with the file named: overlaps (hard spheres: none;
+/// DEM: the engine refuses more than its max_overlap), species, finite values.
+void check(const core::ParticleState& s, const core::Scene& target,
+           const std::vector<core::Wall>& walls, const std::string& path) {
+  core::StateCheckOptions opt;
+  opt.species_count = std::max<std::size_t>(1, target.particles.species.size());
+  opt.hard_spheres = target.engine == core::EngineKind::kEdmd;
+  opt.overlap_tolerance = kOverlapTolerance;
+  try {
+    core::check_state(s, opt);
+    if (opt.hard_spheres) check_wall_overlaps(s, walls);
+  } catch (const core::SimulationError& e) {
+    throw core::SimulationError("initial.from '" + path + "': " + e.what());
+  }
+}
+
+/// The size of a file's unit "<factor> <symbol>" (or "<symbol>") in SI.
+double unit_size(const ParticleFile& f, const std::string& unit, const std::string& symbol) {
+  std::istringstream in(unit);
+  std::vector<std::string> w;
+  for (std::string t; in >> t;) w.push_back(t);
+  double factor = 1.0;
+  if (w.size() == 2) {
+    char* end = nullptr;
+    factor = std::strtod(w[0].c_str(), &end);
+    if (end != w[0].c_str() + w[0].size() || !(factor > 0.0)) w.clear();
+  }
+  if (w.empty() || w.size() > 2 || w.back() != symbol)
+    mismatch(f.path, "its unit '" + unit + "' is not '<factor> " + symbol + "'");
+  return factor;
+}
+
+/// A state written by another code (extended XYZ or LAMMPS data), as the start of `target`.
+core::ParticleState state_from_file(const core::Scene& target, const ParticleFile& f) {
+  const std::string& path = f.path;
+  const std::size_t n = f.x.size();
+  if (n != static_cast<std::size_t>(target.particles.count))
+    mismatch(path, "holds " + std::to_string(n) + " particles, the scene " +
+                       std::to_string(target.particles.count) + " (particles.count)");
+  const core::UnitSystem ut = core::reduced_units(target);
+  // The file's length and time units, in the scene's reduced units.
+  double len = 1.0, tim = 1.0;
+  if (target.initial.from_units == core::InitialState::FileUnits::kSi) {
+    len = 1.0 / ut.length;
+    tim = 1.0 / ut.time;
+  } else {
+    if (!f.length_unit.empty()) len = unit_size(f, f.length_unit, "m") / ut.length;
+    if (!f.time_unit.empty()) tim = unit_size(f, f.time_unit, "s") / ut.time;
+  }
+  const std::string units_hint =
+      target.initial.from_units == core::InitialState::FileUnits::kSi
+          ? " (read in m and s: initial.from_units = \"si\")"
+          : " (read in sigma and the scene's time unit; a file in m and s needs "
+            "initial.from_units = \"si\")";
+
+  const core::Vec3 lt = target.box_lengths() / ut.length;
+  const core::Vec3 lf = f.length * len;
+  for (int d = 0; d < 3; ++d)
+    if (!(std::abs(lf[d] - lt[d]) <= kFileTolerance * lt[d])) {
+      std::string hint;
+      if (!target.bounded()) {
+        const double phi = static_cast<double>(n) * std::acos(-1.0) / 6.0 / (lf[0] * lf[1] * lf[2]);
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "; its box holds phi = %.17g with aspect %.17g : %.17g : 1 (particles.solid_fraction, "
+                      "particles.box_aspect)", phi, lf[0] / lf[2], lf[1] / lf[2]);
+        hint = buf;
+      }
+      mismatch(path, "its box edge " + std::to_string(d) + " is " + core::format_value(lf[d]) +
+                         " sigma, the scene's " + core::format_value(lt[d]) + " sigma" + units_hint + hint);
+    }
+  core::ParticleState s;
+  s.time = 0.0;
+  s.box.length = lt;
+  s.box.shear_rate = target.shear_rate() * ut.time;
+  s.box.bounded = target.bounded();
+  const double tilt = f.tilt_xz * len;
+  const bool sheared_images = !target.bounded() && target.shear_rate() != 0.0;
+  if (sheared_images) {
+    s.box.le_offset = s.box.le_offset_t0 = fold(tilt, lt[0]);
+  } else if (std::abs(tilt) > kFileTolerance * lt[0]) {
+    mismatch(path, "its cell leans by xz = " + core::format_value(tilt) +
+                       " sigma, but the scene has no Lees-Edwards images (walls or no shear)");
+  }
+  const std::vector<core::Wall> walls = core::make_walls(target);
+  if (target.bounded()) s.box.flow_offset = 0.5 * (walls[0].velocity_x + walls[1].velocity_x);
+
+  s.x.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    core::Vec3 r = (f.x[i] - f.lo) * len - 0.5 * lt;
+    if (target.bounded()) {
+      if (!(std::abs(r[2]) <= 0.5 * lt[2]))
+        mismatch(path, "particle " + std::to_string(i) + " lies at z = " + core::format_value(r[2]) +
+                           " sigma from the centre, outside the gap between the walls");
+    } else {
+      const double k = std::floor((r[2] + 0.5 * lt[2]) / lt[2]);
+      r[2] -= k * lt[2];
+      r[0] -= k * s.box.le_offset;
+    }
+    for (int d = 0; d < (target.bounded() ? 2 : 3); ++d) {
+      r[d] -= lt[d] * std::floor(r[d] / lt[d] + 0.5);
+      if (r[d] >= 0.5 * lt[d]) r[d] -= lt[d];
+    }
+    s.x[i] = r;
+  }
+  for (std::size_t i = 0; i < f.diameter.size(); ++i)
+    if (!(std::abs(f.diameter[i] * len - 1.0) <= kFileTolerance))
+      mismatch(path, "particle " + std::to_string(i) + " has diameter " +
+                         core::format_value(f.diameter[i] * len) + " sigma; the scene's particles all "
+                         "have diameter sigma = " + core::format_value(ut.length) + " m" + units_hint);
+  s.v.assign(n, core::Vec3::Zero());
+  for (std::size_t i = 0; i < f.v.size(); ++i) s.v[i] = f.v[i] * (len / tim);
+  if (!std::holds_alternative<core::Smooth>(target.tangential)) {
+    s.omega.assign(n, core::Vec3::Zero());
+    for (std::size_t i = 0; i < f.omega.size(); ++i) s.omega[i] = f.omega[i] / tim;
+  }
+  s.image.assign(n, core::Int3::Zero());
+  s.le_shift_x.assign(n, 0.0);
+  const std::size_t species = std::max<std::size_t>(1, target.particles.species.size());
+  s.species.assign(n, 0);
+  if (!f.type.empty()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const int sp = f.type[i] - f.type_base;
+      if (sp < 0 || static_cast<std::size_t>(sp) >= species)
+        mismatch(path, "particle " + std::to_string(i) + " has type " + std::to_string(f.type[i]) +
+                           "; the scene has " + std::to_string(species) + " species (types " +
+                           std::to_string(f.type_base) + ".." +
+                           std::to_string(f.type_base + static_cast<int>(species) - 1) + ")");
+      s.species[i] = static_cast<std::uint8_t>(sp);
+    }
+  } else if (target.initial.colouring == core::Colouring::kHalves && species > 1) {
+    for (std::size_t i = 0; i < n; ++i) s.species[i] = s.x[i][2] > 0.0 ? 0 : 1;
+  }
+  check(s, target, walls, path);
+  return s;
+}
+
 }  // namespace
 
 core::ParticleState handover_state(const core::Scene& target, const std::string& path) {
   if (!std::filesystem::exists(path))
-    mismatch(path, "no such file (give the checkpoint.h5 of an earlier run; relative paths start "
-                   "in the current directory)");
+    mismatch(path, "no such file (give the checkpoint.h5 of an earlier run, an extended XYZ or a "
+                   "LAMMPS data file; relative paths start in the current directory)");
+  const std::string format = particle_file_format(path);
+  try {
+    if (format == "extxyz") return state_from_file(target, read_extxyz(path));
+    if (format == "lammps-data") return state_from_file(target, read_lammps_data(path));
+  } catch (const core::SceneError&) {
+    throw;
+  } catch (const core::SimulationError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    mismatch(path, e.what());
+  }
+  if (format != "checkpoint")
+    mismatch(path, "unknown kind of file: give a checkpoint.h5, an extended XYZ file (.xyz, "
+                   ".extxyz) or a LAMMPS data file (.data, .lmp, .lammps)");
   CheckpointData ck = read_checkpoint(path);
   core::Scene source;
   try {
@@ -85,16 +249,16 @@ core::ParticleState handover_state(const core::Scene& target, const std::string&
   if (const auto* w = std::get_if<core::Walls>(&source.boundary); w && w->top_loaded())
     mismatch(path, "its top wall was loaded and spring-driven: where it stood is the engine's "
                    "state, not the scene's, and cannot be carried over yet");
-  if (!source.bounded() && ck.state.box.le_offset != 0.0)
-    mismatch(path, "a Lees-Edwards state with image offset " +
-                       core::format_value(ck.state.box.le_offset) +
-                       " sigma cannot be carried over yet (the new run's offset starts at 0)");
 
   core::ParticleState s;
   s.time = 0.0;
   s.box.length = ck.state.box.length;
   s.box.shear_rate = target.shear_rate() * ut.time;
   s.box.bounded = target.bounded();
+  if (!target.bounded() && target.shear_rate() != 0.0) {
+    // The images across z keep the source's offset: the new run's offset starts there.
+    s.box.le_offset = s.box.le_offset_t0 = fold(ck.state.box.le_offset, s.box.length[0]);
+  }
   const std::vector<core::Wall> walls = core::make_walls(target);
   if (target.bounded()) {
     const std::vector<core::Wall> old = core::make_walls(source);
@@ -110,10 +274,8 @@ core::ParticleState handover_state(const core::Scene& target, const std::string&
                            "boundary.wall_* keys)");
       // Where the source's wall stood at its last time, in [0, Lx).
       const double lx = s.box.length[0];
-      double d = ck.state.box.wall_shift_x[w] + old[w].velocity_x * ck.state.time;
-      d -= lx * std::floor(d / lx);
-      if (d >= lx) d -= lx;
-      s.box.wall_shift_x[w] = d;
+      s.box.wall_shift_x[w] =
+          fold(ck.state.box.wall_shift_x[w] + old[w].velocity_x * ck.state.time, lx);
     }
     s.box.flow_offset = 0.5 * (walls[0].velocity_x + walls[1].velocity_x);
   }
@@ -131,17 +293,7 @@ core::ParticleState handover_state(const core::Scene& target, const std::string&
   s.image.assign(n, core::Int3::Zero());
   s.le_shift_x.assign(n, 0.0);
   s.species = std::move(ck.state.species);
-
-  core::StateCheckOptions check;
-  check.species_count = std::max<std::size_t>(1, target.particles.species.size());
-  check.hard_spheres = target.engine == core::EngineKind::kEdmd;
-  check.overlap_tolerance = kOverlapTolerance;
-  try {
-    core::check_state(s, check);
-    if (check.hard_spheres) check_wall_overlaps(s, walls);
-  } catch (const core::SimulationError& e) {
-    throw core::SimulationError("initial.from '" + path + "': " + e.what());
-  }
+  check(s, target, walls, path);
   return s;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 /// @file handover.hpp
 /// A run that starts from another run's final state (scene key `initial.from`, the path of a
-/// checkpoint.h5 written by either engine): the paper's "order the grains with one model, then
+/// checkpoint.h5 written by either engine, or a file of another code): the paper's "order the grains with one model, then
 /// continue with another" (Sec. IV A, Figs. 16-17: smooth beads order, rough ones melt the
 /// crystal; Sec. IV B: hard spheres, then DEM).
 ///
@@ -16,9 +16,21 @@
 /// Spins start at 0 when the source has none; a smooth run drops them. Image counters restart
 /// at 0 (displacements count from the hand-over).
 ///
-/// Not supported: a source whose top wall was loaded and spring-driven (its position is the
-/// engine's state); a sheared Lees-Edwards source whose image offset is not 0 (the engines start
-/// the offset at 0; carrying it over needs the same shift as the walls and is not built yet).
+/// A sheared Lees-Edwards source keeps its image offset: the new run's offset starts there
+/// (core::Box::le_offset_t0). Not supported: a source whose top wall was loaded and
+/// spring-driven (its position is the engine's state).
+///
+/// States of other codes (io/particle_file.hpp): an extended XYZ file (.xyz, .extxyz; its last
+/// frame) or a LAMMPS data file (.data, .lmp, .lammps). The same rules hold: the particle count,
+/// the box (relative 1e-6: text files round) and, when the file gives sizes, every diameter must
+/// be the scene's. Units: `initial.from_units` = "reduced" (sigma and the scene's time unit,
+/// unless an extended XYZ file states length_unit / time_unit as the toolkit's export does) or
+/// "si" (m, s, m/s, rad/s). The cell's xz tilt (LAMMPS triclinic, extended XYZ Lattice) is the
+/// Lees-Edwards offset of the images across z and becomes the run's offset at t = 0. Positions
+/// are moved into the scene's box, centred on the origin (periodic images folded; between walls
+/// z must lie in the gap). Types become species (extended XYZ: type as written; LAMMPS: type 1
+/// is species 0); without them the scene's initial.colouring applies. Missing velocities or
+/// spins start at 0. Wall particles start at their scene positions.
 ///
 /// For the event-driven engine the state must be free of overlaps (grain pairs and grains
 /// against wall particles and backstops, tolerance 1e-9 sigma), otherwise the error names the

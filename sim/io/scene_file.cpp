@@ -414,6 +414,9 @@ core::Scene convert(const toml::table& root) {
   const std::string col = in.string("colouring", "halves", {"halves", "single"});
   s.initial.colouring = col == "single" ? core::Colouring::kSingle : core::Colouring::kHalves;
   s.initial.from = in.string("from", "");
+  s.initial.from_units = in.string("from_units", "reduced", {"reduced", "si"}) == "si"
+                             ? core::InitialState::FileUnits::kSi
+                             : core::InitialState::FileUnits::kReduced;
   in.finish();
 
   // [run]

@@ -78,6 +78,62 @@ TEST_F(Handover, ContinuingBetweenWallsFollowsTheUninterruptedRun) {
   EXPECT_NEAR(b.state.time, 0.05, 1e-12);
 }
 
+/// The default Lees-Edwards scene shrunk to 1000 grains, no files but the checkpoint.
+core::Scene sheared(double strain, std::vector<io::Override> extra = {}) {
+  std::vector<io::Override> o = {{"particles.count", "1000"},
+                                 {"run.equilibration_strain", "0"},
+                                 {"run.duration_strain", std::to_string(strain)},
+                                 {"output.sample_interval_strain", "0.05"},
+                                 {"output.snapshot_interval_strain", "0"},
+                                 {"output.checkpoint_interval_strain", "0"}};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return io::load_scene(std::string(GRANULAR_SOURCE_DIR) + "/data/scenes/default.toml", o);
+}
+
+TEST_F(Handover, ContinuingALeesEdwardsRunKeepsItsImageOffset) {
+  // At strain 1.3 the images across z are displaced by 0.3 Lx: the new run starts there.
+  const std::string whole = run(sheared(1.35), "whole");
+  const std::string first = run(sheared(1.3), "first");
+  const std::string second = run(sheared(0.05, {{"initial.from", '"' + first + '"'}}), "second");
+  const io::CheckpointData a = io::read_checkpoint(whole), b = io::read_checkpoint(second),
+                           f = io::read_checkpoint(first);
+  EXPECT_NEAR(f.state.box.le_offset, 0.3 * f.state.box.length[0], 1e-9);
+  EXPECT_EQ(b.state.box.le_offset_t0, f.state.box.le_offset);
+  EXPECT_NEAR(b.state.box.le_offset, a.state.box.le_offset, 1e-12);
+  // Same collisions, rounding apart (the second clock starts at 0): an offset lost at the
+  // hand-over would change every collision across z = +-Lz/2 (order 1).
+  const core::Vec3 L = a.state.box.length;
+  double dx = 0.0, dv = 0.0;
+  for (std::size_t i = 0; i < a.state.size(); ++i) {
+    core::Vec3 d = a.state.x[i] - b.state.x[i];
+    for (int k = 0; k < 3; ++k) d[k] -= L[k] * std::round(d[k] / L[k]);
+    dx = std::max(dx, d.cwiseAbs().maxCoeff());
+    dv = std::max(dv, (a.state.v[i] - b.state.v[i]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(dx, 1e-8);
+  EXPECT_LT(dv, 1e-8);
+}
+
+TEST_F(Handover, ARunWithAStartOffsetResumesBitForBit) {
+  const std::string first = run(sheared(1.3), "first");
+  const auto from = io::Override{"initial.from", '"' + first + '"'};
+  const std::string whole = run(sheared(0.4, {from}), "whole");
+  const std::string part = run(sheared(0.2, {from}), "part");
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = (dir_ / "part").string();
+  o.resume_from = part;
+  (void)run_scene(sheared(0.4, {from}), o);
+  const io::CheckpointData a = io::read_checkpoint(whole), b = io::read_checkpoint(part);
+  EXPECT_EQ(a.state.box.le_offset, b.state.box.le_offset);
+  EXPECT_EQ(b.state.box.le_offset_t0, a.state.box.le_offset_t0);
+  ASSERT_EQ(a.state.size(), b.state.size());
+  for (std::size_t i = 0; i < a.state.size(); ++i) {
+    ASSERT_EQ(a.state.x[i], b.state.x[i]) << i;
+    ASSERT_EQ(a.state.v[i], b.state.v[i]) << i;
+  }
+}
+
 TEST_F(Handover, ConvertsVelocitiesAndStartsSpinsOfRoughGrains) {
   const std::string src = run(fig12(1.0), "src");
   const io::CheckpointData ck = io::read_checkpoint(src);

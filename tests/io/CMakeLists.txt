@@ -35,6 +35,10 @@ granular_add_test(test_io_frame_export
   SOURCES test_frame_export.cpp
   LIBS granular::io
   LABELS unit)
+granular_add_test(test_io_particle_file
+  SOURCES test_particle_file.cpp
+  LIBS granular::io
+  LABELS unit)
 granular_add_test(test_io_atomic_file
   SOURCES test_atomic_file.cpp
   LIBS granular::io
@@ -47,3 +51,9 @@ granular_add_test(test_io_cli_full_disk
 add_dependencies(test_io_cli_full_disk granular)
 target_compile_definitions(test_io_cli_full_disk PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRANULAR_BINARY="$<TARGET_FILE:granular>")
+# Runs from states of other codes (initial.from): a LAMMPS write_data file, ASE's extended XYZ.
+add_test(NAME particle_import_pytest
+  COMMAND /usr/bin/python3 -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/test_particle_import.py
+          --granular $<TARGET_FILE:granular> -q -p no:cacheprovider)
+set_tests_properties(particle_import_pytest PROPERTIES LABELS regression TIMEOUT 120
+  ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
