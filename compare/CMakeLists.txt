@@ -1,6 +1,7 @@
 # compare/: the only place where sim/ and theory/ meet. Also owns the `granular` CLI.
 add_library(granular_compare STATIC
   run_driver.cpp
+  theory_quantities.cpp
   validation/tolerance.cpp
   validation/case_file.cpp
   validation/references.cpp

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "compare/cli/commands.hpp"
+#include "compare/theory_quantities.hpp"
 #include "theory/contact.hpp"
 #include "theory/cooling.hpp"
 #include "theory/diffusion.hpp"
@@ -35,51 +37,22 @@ namespace {
 
 namespace th = granular::theory;
 using nlohmann::json;
+using compare::check_finite_row;
+using compare::check_option;
+using compare::check_restitution;
+using compare::checked_chi;
+using compare::kMaxReducedTemperature;
+using compare::number_text;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string number_text(double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.10g", v);
-  return buffer;
-}
-
-/// Throws unless v is finite and inside the interval (closed ends unless `open_lo`/`open_hi`);
-/// the message names the option, the value and the interval, like check_restitution's.
-void check_option(double v, const std::string& option, double lo, double hi, bool open_lo = false,
-                  bool open_hi = false) {
-  const bool ok = std::isfinite(v) && (open_lo ? v > lo : v >= lo) && (open_hi ? v < hi : v <= hi);
-  if (!ok) {
-    throw std::invalid_argument(option + " " + number_text(v) + " outside " +
-                                (open_lo ? "(" : "[") + number_text(lo) + ", " + number_text(hi) +
-                                (open_hi ? ")" : "]"));
-  }
-}
-
 /// Scalar option bounds. The dimensionless ones are generous for granular matter; the
 /// dimensional ones match the scene-file ranges (sim/core/scene.hpp, core::limits).
-constexpr double kMaxReducedTemperature = 1e6;  ///< T* ~ 1/(1 - e): e = 1 - 1e-6 and beyond
 constexpr double kMaxReducedTime = 1e8;         ///< t* = gamma_dot t, far beyond any run
 constexpr double kMinDiameter = 1e-9, kMaxDiameter = 1e3;  ///< [m]
 constexpr double kMinDensity = 1e-3, kMaxDensity = 1e6;    ///< [kg/m^3]
 constexpr double kMinSpeed = 1e-6, kMaxSpeed = 1e4;        ///< [m/s]
 constexpr double kMaxStiffness = 1e15;  ///< k_n [kg/s^2], K [Pa m^(1/2)]: far above steel
-/// Below phi = 1e-6 the mean free path exceeds 1e5 sigma and T* ~ 1/phi^2 runs out of the
-/// range where the dense-gas theories mean anything (it overflows near phi = 1e-154).
-constexpr double kMinSolidFraction = 1e-6;
-
-/// Every row value must be finite (a table of T*, stresses or transport coefficients has no
-/// legitimate infinity or NaN).
-void check_finite_row(const std::vector<double>& row, const std::vector<std::string>& columns) {
-  for (std::size_t c = 0; c < row.size() && c < columns.size(); ++c) {
-    if (!std::isfinite(row[c])) {
-      throw std::runtime_error(columns[c] + " = " + number_text(row[c]) + " at phi " +
-                               number_text(row[0]) +
-                               ": outside the range the theory can represent");
-    }
-  }
-}
-
 /// "a:b:step" (inclusive of b up to rounding), "v1,v2,...", or a single value.
 std::vector<double> parse_values(const std::string& text, const std::string& option) {
   const auto to_double = [&](const std::string& s) {
@@ -212,281 +185,56 @@ struct ClosureOptions {
   }
 };
 
-/// phi in (0, phi_limit of the closure).
-double checked_chi(const th::RadialDistribution& closure, double phi) {
-  const double limit = th::g0_phi_limit(closure);
-  if (!(phi >= kMinSolidFraction && phi < limit)) {
-    throw std::invalid_argument("--phi " + number_text(phi) + " outside [" +
-                                number_text(kMinSolidFraction) + ", " + number_text(limit) +
-                                ") for the " + th::g0_model_name(closure.model) + " g0 closure");
-  }
-  return th::g0(closure, phi);
-}
-
-void check_restitution(double e, bool steady) {
-  if (!(e > 0.0 && e <= 1.0)) {
-    throw std::invalid_argument("--e " + number_text(e) + " outside (0, 1]");
-  }
-  if (steady && e == 1.0) {
-    throw std::invalid_argument(
-        "--e 1: elastic spheres have no steady state in unbounded shear (T* ~ 1/(1-e)); use e < 1");
-  }
-}
-
-enum class ShearModel { lsjc, gd99, gaussian };
-
-ShearModel parse_model(const std::string& name) {
-  if (name == "lsjc") return ShearModel::lsjc;
-  if (name == "gd99") return ShearModel::gd99;
-  if (name == "gaussian") return ShearModel::gaussian;
-  throw std::invalid_argument("--model '" + name + "': use lsjc, gd99 or gaussian");
-}
-
-/// T* and the gradient temperature T*_yy (= T* for the isotropic NS theories).
-std::pair<double, double> shear_temperatures(ShearModel m, double phi, double e, double chi) {
-  switch (m) {
-    case ShearModel::lsjc: {
-      const double t = th::lsjc_temperature(phi, e, chi);
-      return {t, t};
-    }
-    case ShearModel::gd99: {
-      const double t = th::gd99_temperature(phi, e, chi);
-      return {t, t};
-    }
-    case ShearModel::gaussian: {
-      const auto r = th::gaussian_closure_simple_shear(phi, e, chi);
-      return {r.t_star, r.temperature.yy};
-    }
-  }
-  return {kNaN, kNaN};
-}
-
 // ------------------------------------------------------------------------------------------------
 
-void add_temperature(CLI::App* theory) {
+/// `granular theory <name>` of a quantity of the shared table (compare/theory_quantities.hpp):
+/// its options as the table gives them, --phi and --e as value, list or range (every pair of
+/// the two lists is a row, phi first), and the printed table.
+void add_point_quantity(CLI::App* theory, const compare::Quantity& q) {
   struct Options {
-    std::string phi, e = "0.93", model = "all";
-    ClosureOptions closure;
+    std::map<std::string, std::string> text;  // kPoint and kChoice options
+    std::map<std::string, double> numbers;
+    std::map<std::string, CLI::Option*> number_options;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
-  auto* c = theory->add_subcommand(
-      "temperature",
-      "Steady T* = theta/(sigma gamma_dot)^2 of unbounded simple shear of smooth inelastic "
-      "spheres. "
-      "lsjc: T* = f2/f5 of Lun, Savage, Jeffrey & Chepurniy (1984) (stand-in for the paper's "
-      "Eq. 15; THEORY.md 1.2); gd99: NS order with Garzo & Dufty (1999) coefficients, "
-      "T* = 5 pi eta*/[1152(1-e^2) phi^2 g0 (1+3c*/32)] (THEORY.md 1.3); gaussian: anisotropic "
-      "Gaussian closure of the Enskog moment equations (Lutsko 2004 method, THEORY.md 1.5).");
-  c->add_option("--phi", o->phi, "solid fraction: value, list a,b or range start:stop:step")
-      ->required();
-  c->add_option("--e", o->e, "normal restitution in (0, 1): value, list or range")
-      ->capture_default_str();
-  c->add_option("--model", o->model, "lsjc | gd99 | gaussian | all")->capture_default_str();
-  o->closure.add(c);
-  c->add_flag("--json", o->json, "machine-readable output");
-  c->callback([o]() {
-    const auto closure = o->closure.closure();
-    Table t;
-    t.quantity = "temperature";
-    t.equation = "T* = theta/(sigma gamma_dot)^2 in steady unbounded simple shear";
-    t.source = "LSJC 1984 (f2/f5); Garzo & Dufty 1999 (NS order); Gaussian closure (THEORY.md 1.5)";
-    t.parameters = {{"g0", th::g0_model_name(closure.model)}, {"model", o->model}};
-    t.inputs = {"phi", "e", "g0"};
-    t.columns = t.inputs;
-    const bool all = o->model == "all";
-    if (!all) parse_model(o->model);
-    if (all || o->model == "lsjc") t.columns.push_back("T*_LSJC");
-    if (all || o->model == "gd99") t.columns.push_back("T*_GD99");
-    if (all || o->model == "gaussian") t.columns.push_back("T*_gaussian");
-    for (double phi : parse_values(o->phi, "--phi")) {
-      for (double e : parse_values(o->e, "--e")) {
-        check_restitution(e, true);
-        const double chi = checked_chi(closure, phi);
-        std::vector<double> row = {phi, e, chi};
-        if (all || o->model == "lsjc") row.push_back(th::lsjc_temperature(phi, e, chi));
-        if (all || o->model == "gd99") row.push_back(th::gd99_temperature(phi, e, chi));
-        if (all || o->model == "gaussian") {
-          row.push_back(th::gaussian_closure_simple_shear(phi, e, chi).t_star);
-        }
-        check_finite_row(row, t.columns);
-        t.rows.push_back(std::move(row));
-      }
+  auto* c = theory->add_subcommand(q.name, q.help);
+  for (const compare::QuantityOption& opt : q.options) {
+    using Kind = compare::QuantityOption::Kind;
+    const std::string flag = "--" + opt.name;
+    if (opt.kind == Kind::kNumber) {
+      o->numbers[opt.name] = compare::kNotGiven;
+      o->number_options[opt.name] = c->add_option(flag, o->numbers[opt.name], opt.help);
+      continue;
     }
-    print_table(t, o->json, std::cout);
-  });
-}
-
-void add_stresses(CLI::App* theory) {
-  struct Options {
-    std::string phi, e = "0.93", model = "gaussian";
-    ClosureOptions closure;
-    bool json = false;
-  };
-  auto o = std::make_shared<Options>();
-  auto* c = theory->add_subcommand(
-      "stresses",
-      "Stress tensor of steady unbounded simple shear, P* = P/(rho_p sigma^2 gamma_dot^2), axes x "
-      "flow, y gradient (the paper's z), z vorticity. gaussian (default): Gaussian closure of the "
-      "Enskog second-moment equations (THEORY.md 1.5): T*, T_ii/T, P*_ij, N1* = P_xx - P_yy, "
-      "N2* = P_yy - P_zz, mu = -P_xy/p. lsjc / gd99: isotropic NS-order p* = f1 f2/f5 and "
-      "-P*_xy = f2^(3/2)/f5^(1/2) (LSJC 1984), or the Garzo-Dufty 1999 equivalents.");
-  c->add_option("--phi", o->phi, "solid fraction: value, list or range")->required();
-  c->add_option("--e", o->e, "normal restitution in (0, 1)")->capture_default_str();
-  c->add_option("--model", o->model, "gaussian | lsjc | gd99")->capture_default_str();
-  o->closure.add(c);
+    o->text[opt.name] = opt.default_text;
+    auto* added = c->add_option(flag, o->text[opt.name], opt.help);
+    if (opt.kind == Kind::kPoint && opt.default_text.empty())
+      added->required();
+    else
+      added->capture_default_str();
+  }
   c->add_flag("--json", o->json, "machine-readable output");
-  c->callback([o]() {
-    const auto closure = o->closure.closure();
-    const ShearModel model = parse_model(o->model);
-    Table t;
-    t.quantity = "stresses";
-    t.inputs = {"phi", "e", "g0"};
-    t.parameters = {{"g0", th::g0_model_name(closure.model)}, {"model", o->model}};
-    if (model == ShearModel::gaussian) {
-      t.equation =
-          "C_xx = 2 gamma_dot P^k_xy, C_yy = C_zz = 0, C_xy = gamma_dot P^k_yy (Gaussian f)";
-      t.source = "Enskog + anisotropic Gaussian closure (Lutsko 2004 method), THEORY.md 1.5";
-      t.columns = {"phi",  "e",    "g0",    "T*", "Txx/T", "Tyy/T", "Tzz/T", "P*xx",
-                   "P*yy", "P*zz", "-P*xy", "p*", "mu",    "N1*",   "N2*"};
-    } else {
-      t.equation = model == ShearModel::lsjc
-                       ? "p* = f1 f2/f5, -P*_xy = f2^1.5/f5^0.5"
-                       : "p* = phi T* p*_GD, -P*_xy = (5 sqrt(pi)/96) eta* sqrt(T*)";
-      t.source = model == ShearModel::lsjc ? "Lun, Savage, Jeffrey & Chepurniy 1984"
-                                           : "Garzo & Dufty 1999";
-      t.columns = {"phi", "e", "g0", "T*", "p*", "-P*xy", "mu"};
-    }
-    for (double phi : parse_values(o->phi, "--phi")) {
-      for (double e : parse_values(o->e, "--e")) {
-        check_restitution(e, true);
-        const double chi = checked_chi(closure, phi);
-        if (model == ShearModel::gaussian) {
-          const auto r = th::gaussian_closure_simple_shear(phi, e, chi);
-          t.rows.push_back({phi, e, chi, r.t_star, r.temperature.xx / r.t_star,
-                            r.temperature.yy / r.t_star, r.temperature.zz / r.t_star, r.stress.xx,
-                            r.stress.yy, r.stress.zz, -r.stress.xy, r.pressure, r.friction,
-                            r.normal_stress_difference_1, r.normal_stress_difference_2});
-        } else {
-          const auto s = model == ShearModel::lsjc ? th::lsjc_simple_shear(phi, e, chi)
-                                                   : th::gd99_simple_shear(phi, e, chi);
-          t.rows.push_back({phi, e, chi, s.t_star, s.pressure, s.shear_stress, s.friction});
-        }
-        check_finite_row(t.rows.back(), t.columns);
-      }
-    }
-    print_table(t, o->json, std::cout);
-  });
-}
-
-void add_diffusion(CLI::App* theory) {
-  struct Options {
-    std::string phi, e = "0.93", model = "gaussian";
-    double t_star = kNaN, t_gradient = kNaN;
-    ClosureOptions closure;
-    bool json = false;
-  };
-  auto o = std::make_shared<Options>();
-  auto* c = theory->add_subcommand(
-      "diffusion",
-      "Self-diffusion of smooth inelastic spheres (THEORY.md 1.6). D* = sqrt(pi) T*^(1/2)/"
-      "[8(1+e) phi g0] (the paper's steady-shear form, after Eq. 16); D_z* the same with the "
-      "gradient temperature T_z*; D_yy* = sqrt(pi) T_yy*/[8(1+e) phi g0 sqrt(T*)] (Grad tracer); "
-      "and D/(sigma sqrt(theta)) for the steady state, the homogeneous cooling state "
-      "sqrt(pi)/[4(1+e)^2 phi g0] and the elastic Chapman-Enskog limit sqrt(pi)/(16 phi g0). "
-      "T* and T_z* come from --model or are given with --T/--Tz.");
-  c->add_option("--phi", o->phi, "solid fraction: value, list or range")->required();
-  c->add_option("--e", o->e, "normal restitution in (0, 1]")->capture_default_str();
-  c->add_option("--model", o->model, "T* from gaussian | lsjc | gd99 (ignored with --T)")
-      ->capture_default_str();
-  auto* t_option = c->add_option("--T", o->t_star, "given T* instead of a model (allows e = 1)");
-  auto* tz_option = c->add_option("--Tz", o->t_gradient,
-                                  "given gradient temperature T_z* (default: T*, or the model's)");
-  o->closure.add(c);
-  c->add_flag("--json", o->json, "machine-readable output");
-  c->callback([o, t_option, tz_option]() {
+  c->callback([o, &q]() {
+    compare::QuantityArgs a;
     // Given-ness comes from the command line, not from the NaN default (--T nan is an error).
-    const bool given = t_option->count() > 0;
-    const bool gradient_given = tz_option->count() > 0;
-    if (given) check_option(o->t_star, "--T", 0.0, kMaxReducedTemperature, true);
-    if (gradient_given) check_option(o->t_gradient, "--Tz", 0.0, kMaxReducedTemperature, true);
-    const auto closure = o->closure.closure();
+    for (const auto& [name, option] : o->number_options)
+      if (option->count() > 0) a.numbers[name] = o->numbers.at(name);
+    for (const compare::QuantityOption& opt : q.options)
+      if (opt.kind == compare::QuantityOption::Kind::kChoice) a.choices[opt.name] = o->text.at(opt.name);
+    const std::vector<double> phis = parse_values(o->text.at("phi"), "--phi");
+    const std::vector<double> es = parse_values(o->text.at("e"), "--e");
+    for (double phi : phis)
+      for (double e : es) a.points.emplace_back(phi, e);
+    const compare::QuantityTable r = q.evaluate(a);
     Table t;
-    t.quantity = "diffusion";
-    t.equation = "D* = sqrt(pi) T*^(1/2)/[8(1+e) phi g0]; D/(sigma sqrt(theta)) forms";
-    t.source = "Zamankhan et al. 2002 (after Eq. 16); Enskog tracer theory, THEORY.md 1.6";
-    t.parameters = {{"g0", th::g0_model_name(closure.model)},
-                    {"model", given ? "given T*" : o->model}};
-    t.inputs = {"phi", "e", "g0", "T*", "Tz*"};
-    t.columns = {"phi", "e",    "g0",           "T*",        "Tz*",     "D*",
-                 "Dz*", "Dyy*", "D_steady_hat", "D_hcs_hat", "D_ce_hat"};
-    const ShearModel model = parse_model(o->model);
-    for (double phi : parse_values(o->phi, "--phi")) {
-      for (double e : parse_values(o->e, "--e")) {
-        check_restitution(e, !given);
-        const double chi = checked_chi(closure, phi);
-        auto [temperature, gradient] =
-            given ? std::pair{o->t_star, o->t_star} : shear_temperatures(model, phi, e, chi);
-        if (gradient_given) gradient = o->t_gradient;
-        t.rows.push_back({phi, e, chi, temperature, gradient,
-                          th::self_diffusion_shear(phi, e, chi, temperature),
-                          th::self_diffusion_lateral_seed(phi, e, chi, gradient),
-                          th::self_diffusion_gradient_grad(phi, e, chi, temperature, gradient),
-                          th::self_diffusion_steady_reduced(phi, e, chi),
-                          th::self_diffusion_hcs_reduced(phi, e, chi),
-                          th::self_diffusion_chapman_enskog_reduced(phi, chi)});
-        check_finite_row(t.rows.back(), t.columns);
-      }
-    }
-    print_table(t, o->json, std::cout);
-  });
-}
-
-void add_mixture(CLI::App* theory) {
-  struct Options {
-    std::string phi, e = "0.93", model = "lsjc";
-    double t_star = kNaN;
-    ClosureOptions closure;
-    bool json = false;
-  };
-  auto o = std::make_shared<Options>();
-  auto* c = theory->add_subcommand(
-      "mixture",
-      "Binary colour mixture, gradient direction (the paper's Appendix A14-A17, reconstructed in "
-      "theory/MIXTURE_NOTE.md): rho u* = -[D* d rho/dz* + rho D_T* d lnT*/dz* + B* d(rho U*)/dz*] "
-      "with D* = sqrt(pi) T*^(1/2)/[8(1+e) phi g0], D_T* = D*[1 + 2(1+e) phi g0], "
-      "B* = D*/T*, U* = -T*(1-e)[5 + 4(1+e) phi g0]/[3(3-e)] (13-moment, revised Enskog).");
-  c->add_option("--phi", o->phi, "solid fraction: value, list or range")->required();
-  c->add_option("--e", o->e, "normal restitution in (0, 1]")->capture_default_str();
-  c->add_option("--model", o->model, "T* from lsjc | gd99 | gaussian (ignored with --T)")
-      ->capture_default_str();
-  auto* t_option = c->add_option("--T", o->t_star, "given local T* instead of a model");
-  o->closure.add(c);
-  c->add_flag("--json", o->json, "machine-readable output");
-  c->callback([o, t_option]() {
-    const bool given = t_option->count() > 0;
-    if (given) check_option(o->t_star, "--T", 0.0, kMaxReducedTemperature, true);
-    const auto closure = o->closure.closure();
-    Table t;
-    t.quantity = "mixture";
-    t.equation = "rho u* = -[D* d rho/dz* + rho D_T* d ln T*/dz* + B* d(rho U*)/dz*]";
-    t.source = "Zamankhan et al. 2002 Eqs. 21-24, A14-A17; reconstruction theory/MIXTURE_NOTE.md";
-    t.parameters = {{"g0", th::g0_model_name(closure.model)},
-                    {"model", given ? "given T*" : o->model}};
-    t.inputs = {"phi", "e", "g0", "T*"};
-    t.columns = {"phi", "e", "g0", "T*", "D*", "D_T*", "B*", "U*", "D*+B*U*", "nu_D/gamma_dot"};
-    const ShearModel model = parse_model(o->model);
-    for (double phi : parse_values(o->phi, "--phi")) {
-      for (double e : parse_values(o->e, "--e")) {
-        check_restitution(e, !given);
-        const double chi = checked_chi(closure, phi);
-        const double temperature = given ? o->t_star : shear_temperatures(model, phi, e, chi).first;
-        const auto m = th::binary_mixture_coefficients(phi, e, chi, temperature);
-        t.rows.push_back({phi, e, chi, temperature, m.self_diffusion, m.thermal_diffusion,
-                          m.mobility, m.potential, m.effective_diffusion, m.drag_frequency});
-        check_finite_row(t.rows.back(), t.columns);
-      }
-    }
+    t.quantity = r.quantity;
+    t.equation = r.equation;
+    t.source = r.source;
+    for (const auto& [k, v] : r.parameters) t.parameters[k] = v;
+    t.inputs = r.inputs;
+    t.columns = r.columns;
+    t.rows = r.rows;
     print_table(t, o->json, std::cout);
   });
 }
@@ -910,10 +658,7 @@ void add_theory_command(CLI::App& app) {
       "drift-diffusion, contact, cooling. `granular theory <quantity> --help` names the equation "
       "and its source.");
   theory->require_subcommand(1);
-  add_temperature(theory);
-  add_stresses(theory);
-  add_diffusion(theory);
-  add_mixture(theory);
+  for (const compare::Quantity& q : compare::point_quantities()) add_point_quantity(theory, q);
   add_mixing(theory);
   add_drift_diffusion(theory);
   add_contact(theory);

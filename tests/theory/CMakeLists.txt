@@ -14,5 +14,6 @@ granular_add_test(theory_validation_tests
 # does not depend on the rest of the `granular` executable).
 granular_add_test(theory_cli_tests
   SOURCES theory_cli_test.cpp ${PROJECT_SOURCE_DIR}/compare/cli/theory_command.cpp
+          ${PROJECT_SOURCE_DIR}/compare/theory_quantities.cpp
   LIBS granular_theory CLI11::CLI11 nlohmann_json::nlohmann_json
   LABELS unit)
