@@ -17,6 +17,7 @@ option(GRANULAR_BUILD_BENCHMARKS "Build the Google Benchmark suite" OFF)
 option(GRANULAR_SANITIZERS "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(GRANULAR_WARNINGS_AS_ERRORS "Treat warnings as errors" OFF)
 option(GRANULAR_NATIVE "Compile with -march=native (never required)" OFF)
+option(GRANULAR_PYTHON "Build the Python module granular (pybind11)" ON)
 set(GRANULAR_VERSION "" CACHE STRING
     "Code version recorded in outputs when the source tree is not its own git checkout")
 
@@ -29,9 +30,21 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
+if(GRANULAR_PYTHON)
+  # Debian's interpreter: the first python3 on PATH may be another one without Debian's numpy.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  # The static libraries go into the module too. -fno-semantic-interposition keeps the
+  # inlining and direct calls of a non-PIC build (no symbol of ours is interposed).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 add_library(granular_warnings INTERFACE)
 target_compile_options(granular_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${GRANULAR_PYTHON}>:-fno-semantic-interposition>
   $<$<BOOL:${GRANULAR_WARNINGS_AS_ERRORS}>:-Werror>
   $<$<BOOL:${GRANULAR_NATIVE}>:-march=native>)
 if(GRANULAR_SANITIZERS)

@@ -36,3 +36,15 @@ set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 target_link_libraries(granular_compare PRIVATE tomlplusplus::tomlplusplus Boost::headers)
 # validate / analyze locate data/validation and compare/report/make_figures.py in the source tree.
 target_compile_definitions(granular PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The Python module `granular` (compare/python/granular_module.cpp): build/<preset>/python.
+if(GRANULAR_PYTHON)
+  pybind11_add_module(granular_python MODULE NO_EXTRAS python/granular_module.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+  add_dependencies(granular_python granular_version)
+  set_target_properties(granular_python PROPERTIES OUTPUT_NAME granular
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+  target_link_libraries(granular_python PRIVATE granular_compare granular_warnings)
+  # Debian's layout: PREFIX/lib/python3/dist-packages (on sys.path for /usr and /usr/local).
+  install(TARGETS granular_python LIBRARY DESTINATION lib/python3/dist-packages)
+endif()

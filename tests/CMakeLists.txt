@@ -20,3 +20,6 @@ add_subdirectory(compare)
 add_test(NAME install_downstream
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_downstream PROPERTIES LABELS regression TIMEOUT 300)
+if(GRANULAR_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -7,8 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "compare/run_driver.hpp"
 #include "sim/core/error.hpp"
@@ -33,6 +35,22 @@ core::Scene fig12(double strain, std::vector<io::Override> extra = {}) {
                                  {"output.checkpoint_interval_strain", "0"}};
   o.insert(o.end(), extra.begin(), extra.end());
   return io::load_scene(std::string(GRANULAR_SOURCE_DIR) + "/data/scenes/bounded_fig12.toml", o);
+}
+
+/// The largest position (periodic along the first `periodic` axes) and velocity differences.
+std::pair<double, double> largest_differences(const core::ParticleState& a, const core::ParticleState& b,
+                                              int periodic) {
+  EXPECT_EQ(a.size(), b.size());
+  if (a.size() != b.size()) return {INFINITY, INFINITY};
+  const core::Vec3 L = a.box.length;
+  double dx = 0.0, dv = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    core::Vec3 d = a.x[i] - b.x[i];
+    for (int k = 0; k < periodic; ++k) d[k] -= L[k] * std::round(d[k] / L[k]);
+    dx = std::max(dx, d.cwiseAbs().maxCoeff());
+    dv = std::max(dv, (a.v[i] - b.v[i]).cwiseAbs().maxCoeff());
+  }
+  return {dx, dv};
 }
 
 class Handover : public ::testing::Test {
@@ -65,14 +83,7 @@ TEST_F(Handover, ContinuingBetweenWallsFollowsTheUninterruptedRun) {
   // The two runs process the same collisions; they differ only by rounding (the second's clock
   // starts at 0, its walls at the shift of t* = 2), which over 0.05 strain stays near 1e-12.
   // A wall at the wrong place changes the collisions of every grain beside it (order 1).
-  const core::Vec3 L = a.state.box.length;
-  double dx = 0.0, dv = 0.0;
-  for (std::size_t i = 0; i < a.state.size(); ++i) {
-    core::Vec3 d = a.state.x[i] - b.state.x[i];
-    for (int k = 0; k < 2; ++k) d[k] -= L[k] * std::round(d[k] / L[k]);
-    dx = std::max(dx, d.cwiseAbs().maxCoeff());
-    dv = std::max(dv, (a.state.v[i] - b.state.v[i]).cwiseAbs().maxCoeff());
-  }
+  const auto [dx, dv] = largest_differences(a.state, b.state, 2);
   EXPECT_LT(dx, 1e-8);
   EXPECT_LT(dv, 1e-8);
   EXPECT_NEAR(b.state.time, 0.05, 1e-12);
@@ -102,14 +113,7 @@ TEST_F(Handover, ContinuingALeesEdwardsRunKeepsItsImageOffset) {
   EXPECT_NEAR(b.state.box.le_offset, a.state.box.le_offset, 1e-12);
   // Same collisions, rounding apart (the second clock starts at 0): an offset lost at the
   // hand-over would change every collision across z = +-Lz/2 (order 1).
-  const core::Vec3 L = a.state.box.length;
-  double dx = 0.0, dv = 0.0;
-  for (std::size_t i = 0; i < a.state.size(); ++i) {
-    core::Vec3 d = a.state.x[i] - b.state.x[i];
-    for (int k = 0; k < 3; ++k) d[k] -= L[k] * std::round(d[k] / L[k]);
-    dx = std::max(dx, d.cwiseAbs().maxCoeff());
-    dv = std::max(dv, (a.state.v[i] - b.state.v[i]).cwiseAbs().maxCoeff());
-  }
+  const auto [dx, dv] = largest_differences(a.state, b.state, 3);
   EXPECT_LT(dx, 1e-8);
   EXPECT_LT(dv, 1e-8);
 }

@@ -24,6 +24,16 @@ cli = json.load(open(sys.argv[2]))["rows"][0]["T*_LSJC"]
 assert float(value) == cli, (value, cli)  # the same library code: bit for bit
 assert lines[1] == "time unit 0.5 s", lines
 PY
+# The installed Python module gives the same T*.
+if [ -d "$d/prefix/lib/python3/dist-packages" ]; then
+  PYTHONPATH="$d/prefix/lib/python3/dist-packages" /usr/bin/python3 - "$d/cli.json" <<'PY'
+import json, sys
+import granular
+t = granular.theory.temperature(0.4, 0.93, model="lsjc")["T*_LSJC"]
+assert float(t) == json.load(open(sys.argv[1]))["rows"][0]["T*_LSJC"], t
+assert "dist-packages" in granular.__file__, granular.__file__  # the installed one
+PY
+fi
 # Relocated data: the installed program reads share/granular, not the source tree (one case
 # removed from the installed copy disappears from its list).
 cases=$("$d/prefix/bin/granular" validate --list | wc -l)

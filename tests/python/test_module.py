@@ -1,0 +1,135 @@
+"""The Python module `granular` against the CLI, exactly.
+
+Run by ctest (tests/python/CMakeLists.txt) as
+    /usr/bin/python3 -m pytest tests/python/test_module.py --granular BUILD/granular
+with PYTHONPATH=BUILD/python. Each entry point is compared with the JSON the `granular` program
+prints for the same input: the theory quantities value for value (the same C++ code, so equal
+to the last bit), scene errors message for message, and a short run's summary field for field
+(the same seed gives the same trajectory bit for bit on the same build).
+"""
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import granular
+
+SRC = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+DEFAULT = os.path.join(SRC, "data", "scenes", "default.toml")
+
+
+def cli(program, *args):
+    r = subprocess.run([program, *args], capture_output=True, text=True)
+    return r
+
+
+def cli_json(program, *args):
+    r = cli(program, *args)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+CASES = [
+    ("temperature", {}, []),
+    ("temperature", {"model": "gaussian", "g0": "torquato"}, ["--model", "gaussian", "--g0", "torquato"]),
+    ("stresses", {}, []),
+    ("stresses", {"model": "lsjc", "g0": "seed", "phi_max": 0.66}, ["--model", "lsjc", "--g0", "seed", "--phi-max", "0.66"]),
+    ("diffusion", {"T": 2.5, "Tz": 1.5}, ["--T", "2.5", "--Tz", "1.5"]),
+    ("diffusion", {"model": "gd99"}, ["--model", "gd99"]),
+    ("mixture", {}, []),
+    ("mixture", {"model": "gaussian"}, ["--model", "gaussian"]),
+]
+
+
+@pytest.mark.parametrize("name, kwargs, flags", CASES)
+def test_theory_equals_the_cli(granular_program, name, kwargs, flags):
+    phis, es = [0.05, 0.2, 0.41], [0.7, 0.93]
+    want = cli_json(granular_program, "theory", name, "--phi", ",".join(map(repr, phis)),
+                    "--e", ",".join(map(repr, es)), "--json", *flags)
+    # The CLI's rows run over every (phi, e) pair, phi first; the module broadcasts arrays.
+    phi = np.array(phis)[:, None]
+    e = np.array(es)[None, :]
+    got = getattr(granular.theory, name)(phi, e, **kwargs)
+    assert list(got) == want["columns"]
+    for column in want["columns"]:
+        assert got[column].shape == (3, 2)
+        values = [row[column] for row in want["rows"]]
+        assert got[column].ravel().tolist() == values, column  # bit for bit
+
+
+def test_theory_scalars_and_errors(granular_program):
+    t = granular.theory.temperature(0.4, model="lsjc")["T*_LSJC"]
+    assert t.shape == () and float(t) == cli_json(granular_program, "theory", "temperature", "--phi", "0.4",
+                                                  "--model", "lsjc", "--json")["rows"][0]["T*_LSJC"]
+    r = cli(granular_program, "theory", "temperature", "--phi", "0.7")
+    with pytest.raises(ValueError) as err:
+        granular.theory.temperature(0.7)
+    assert r.returncode == 2 and r.stderr.strip() == "granular: error: " + str(err.value)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'modle'"):
+        granular.theory.temperature(0.4, modle="lsjc")
+    assert "Garzo" in granular.theory.temperature.__doc__  # the formula's source
+
+
+def test_scene_errors_are_the_clis(granular_program, tmp_path):
+    r = cli(granular_program, "run", DEFAULT, "--set", "particles.count=-5", "--out", str(tmp_path / "x"))
+    with pytest.raises(granular.SceneError) as err:
+        granular.Scene(DEFAULT, {"particles.count": -5})
+    assert err.value.key == "particles.count"
+    assert isinstance(err.value, ValueError)
+    assert r.returncode == 2 and r.stderr.strip() == "granular: error: " + str(err.value)
+    with pytest.raises(granular.SceneError) as err:
+        granular.Scene(DEFAULT, {"particles.diameter": 4.8})  # a bare number for a length
+    assert err.value.key == "particles.diameter"
+    s = granular.Scene(DEFAULT, {"particles.count": 300, "particles.diameter": "5 mm", "particles.box_aspect": [1, 1, 2]})
+    assert s.count == 300 and s.engine == "edmd" and "diameter = '5 mm'" in s.toml
+
+
+def test_run_equals_the_cli(granular_program, tmp_path):
+    sets = {"particles.count": 400, "run.equilibration_strain": 1, "run.duration_strain": 4,
+            "output.sample_interval_strain": 0.1}
+    flags = []
+    for k, v in sets.items():
+        flags += ["--set", f"{k}={v}"]
+    r = cli(granular_program, "run", DEFAULT, "--out", str(tmp_path / "cli"), "--quiet", *flags)
+    assert r.returncode == 0, r.stderr
+    want = json.load(open(tmp_path / "cli" / "summary.json"))
+    got = granular.run(granular.Scene(DEFAULT, sets), out=str(tmp_path / "py"), progress=False)
+    assert got == json.load(open(tmp_path / "py" / "summary.json"))
+    for key in want:
+        if "wall_time" in key or "per_second" in key:  # timing: differs from run to run
+            continue
+        assert got[key] == want[key], key
+    assert got["T_star"] > 0
+
+
+def test_ctrl_c_stops_the_run_cleanly_and_the_gil_is_free(tmp_path):
+    """SIGINT during granular.run: the run ends with a final checkpoint and Python gets
+    KeyboardInterrupt; while it runs, other Python threads keep running (the GIL is released)."""
+    script = f"""
+import os, signal, sys, threading, time
+import granular
+ticks = [0]
+def tick():
+    while True:
+        ticks[0] += 1
+        time.sleep(0.01)
+threading.Thread(target=tick, daemon=True).start()
+threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+scene = granular.Scene({DEFAULT!r}, {{"particles.count": 2000, "run.duration_strain": 1e5}})
+t0 = time.time()
+try:
+    granular.run(scene, out={str(tmp_path / "r")!r}, progress=False)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("interrupted after", round(time.time() - t0, 1), "s; ticks", ticks[0])
+"""
+    r = subprocess.run(["/usr/bin/python3", "-c", script], capture_output=True, text=True, timeout=120,
+                       env=dict(os.environ))
+    assert r.returncode == 0, r.stderr
+    words = r.stdout.split()
+    assert words[0] == "interrupted", r.stdout
+    assert float(words[2]) < 30  # stops within a fraction of a second after the signal
+    assert int(words[-1]) > 50   # the ticking thread ran during the run
+    assert os.path.exists(tmp_path / "r" / "checkpoint.h5")
