@@ -37,14 +37,41 @@ if(GRANULAR_PYTHON)
   endif()
   find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  # The static libraries go into the module too. -fno-semantic-interposition keeps the
-  # inlining and direct calls of a non-PIC build (no symbol of ours is interposed).
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
+
+# granular_pic_twin(target): the same static library built again as position-independent code,
+# for the Python module only (its dependencies mapped to their twins). The program and the
+# benchmarks keep the non-PIC build: PIC cost 3-5 % of the event-driven engine's collisions per
+# second in interleaved whole runs. Called at the end of each library's CMakeLists.txt (source
+# file properties are directory-scoped, so the twin compiles every file alike).
+function(granular_pic_twin t)
+  if(NOT GRANULAR_PYTHON)
+    return()
+  endif()
+  get_target_property(sources ${t} SOURCES)
+  add_library(${t}_pic STATIC EXCLUDE_FROM_ALL ${sources})
+  set_target_properties(${t}_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  foreach(p INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS INTERFACE_INCLUDE_DIRECTORIES
+            INTERFACE_COMPILE_DEFINITIONS)
+    get_target_property(v ${t} ${p})
+    if(v)
+      set_property(TARGET ${t}_pic PROPERTY ${p} "${v}")
+    endif()
+  endforeach()
+  get_target_property(libs ${t} LINK_LIBRARIES)
+  set(mapped "")
+  foreach(l IN LISTS libs)
+    if(TARGET ${l}_pic)
+      list(APPEND mapped ${l}_pic)
+    else()
+      list(APPEND mapped "${l}")
+    endif()
+  endforeach()
+  target_link_libraries(${t}_pic PUBLIC ${mapped})
+endfunction()
 
 add_library(granular_warnings INTERFACE)
 target_compile_options(granular_warnings INTERFACE -Wall -Wextra -Wpedantic
-  $<$<BOOL:${GRANULAR_PYTHON}>:-fno-semantic-interposition>
   $<$<BOOL:${GRANULAR_WARNINGS_AS_ERRORS}>:-Werror>
   $<$<BOOL:${GRANULAR_NATIVE}>:-march=native>)
 if(GRANULAR_SANITIZERS)

@@ -2,6 +2,8 @@
 add_library(granular_compare STATIC
   run_driver.cpp
   theory_quantities.cpp
+  offline_analysis.cpp
+  contact_harness.cpp
   validation/tolerance.cpp
   validation/case_file.cpp
   validation/references.cpp
@@ -37,6 +39,8 @@ target_link_libraries(granular_compare PRIVATE tomlplusplus::tomlplusplus Boost:
 # validate / analyze locate data/validation and compare/report/make_figures.py in the source tree.
 target_compile_definitions(granular PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+granular_pic_twin(granular_compare)
+
 # The Python module `granular` (compare/python/granular_module.cpp): build/<preset>/python.
 if(GRANULAR_PYTHON)
   pybind11_add_module(granular_python MODULE NO_EXTRAS python/granular_module.cpp
@@ -44,7 +48,7 @@ if(GRANULAR_PYTHON)
   add_dependencies(granular_python granular_version)
   set_target_properties(granular_python PROPERTIES OUTPUT_NAME granular
     LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-  target_link_libraries(granular_python PRIVATE granular_compare granular_warnings)
+  target_link_libraries(granular_python PRIVATE granular_compare_pic granular_warnings)
   # Debian's layout: PREFIX/lib/python3/dist-packages (on sys.path for /usr and /usr/local).
   install(TARGETS granular_python LIBRARY DESTINATION lib/python3/dist-packages)
 endif()

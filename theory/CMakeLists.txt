@@ -22,3 +22,5 @@ target_include_directories(granular_theory PUBLIC $<BUILD_INTERFACE:${PROJECT_SO
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/granular>)
 target_link_libraries(granular_theory PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial GSL::gsl Boost::headers $<BUILD_INTERFACE:granular_warnings>)
+
+granular_pic_twin(granular_theory)

@@ -74,7 +74,7 @@ void add_run_command(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd =
       app.add_subcommand("run", "Run a scene (event-driven or DEM) and print its summary");
-  cmd->add_option("scene", args->scene, "Scene file (TOML, see README 'Scene files')");
+  cmd->add_option("scene", args->scene, "Scene file (TOML, see data/scenes/README.md)");
   // One key=value per --set, so that `--set k=v SCENE` leaves SCENE to the positional.
   cmd->add_option("--set", args->sets, "Override a scene key: --set particles.solid_fraction=0.3")
       ->expected(1)

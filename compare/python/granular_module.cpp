@@ -9,10 +9,17 @@
 ///       a validated scene; overrides {"particles.count": 2000, "particles.diameter": "4.8 mm"}
 ///       are the CLI's --set; bad input raises granular.SceneError (a ValueError) whose `key`
 ///       names the scene key and whose message is the CLI's.
+///   granular.analyze(source, observable, **options) -> dict
+///       `granular analyze SOURCE OBSERVABLE --json` (compare/offline_analysis.hpp): a trajectory
+///       (profiles, pdf, q6, msd, mixing, sk, export) or a signal (pdf, cwt); numeric lists of
+///       the JSON become NumPy arrays.
+///   granular.contact(**options) -> dict
+///       `granular contact` (compare/contact_harness.hpp); the force-time curve as arrays.
 ///   granular.run(scene, out=None, progress=True) -> summary dict
 ///       runs either engine in the calling process with the GIL released. Ctrl-C stops the run
 ///       the way SIGINT stops `granular run` (final checkpoint in `out`, resumable) and then
 ///       raises KeyboardInterrupt.
+#include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -23,6 +30,8 @@
 #include <string>
 #include <vector>
 
+#include "compare/contact_harness.hpp"
+#include "compare/offline_analysis.hpp"
 #include "compare/run_driver.hpp"
 #include "compare/theory_quantities.hpp"
 #include "sim/core/error.hpp"
@@ -137,6 +146,138 @@ py::dict evaluate(const compare::Quantity& q, const py::object& phi, const py::o
   return out;
 }
 
+/// JSON text as Python objects, numeric (nested, rectangular) lists as float64 NumPy arrays.
+py::object with_arrays(const std::string& json_text) {
+  static const char* code = R"(
+import json as _json
+import numpy as _np
+def _numeric(x):
+    if isinstance(x, bool) or x is None:
+        return False
+    if isinstance(x, (int, float)):
+        return True
+    return isinstance(x, list) and len(x) > 0 and all(_numeric(v) for v in x)
+def _convert(x):
+    if isinstance(x, dict):
+        return {k: _convert(v) for k, v in x.items()}
+    if isinstance(x, list):
+        if _numeric(x):
+            try:
+                return _np.asarray(x, dtype=float)
+            except ValueError:  # ragged
+                pass
+        return [_convert(v) for v in x]
+    return x
+def _with_arrays(text):
+    return _convert(_json.loads(text))
+)";
+  static py::object convert = [] {
+    py::dict scope;
+    py::exec(code, scope);
+    return scope["_with_arrays"];
+  }();
+  return convert(json_text);
+}
+
+/// granular.analyze keyword arguments: the CLI's options, '-' written '_' (--from and --to are
+/// t_from and t_to, --range is range).
+compare::AnalyzeArgs analyze_args(const std::string& source, const std::string& observable, const py::kwargs& kw) {
+  compare::AnalyzeArgs a;
+  a.file = source;
+  a.observable = observable;
+  for (const auto& [k, v] : kw) {
+    const std::string n = py::str(k).cast<std::string>();
+    if (n == "layers") a.layers = v.cast<std::size_t>();
+    else if (n == "cutoff") a.cutoff = v.cast<double>();
+    else if (n == "max_lag") a.max_lag = v.cast<std::size_t>();
+    else if (n == "modes") a.modes = v.cast<std::size_t>();
+    else if (n == "t_from") a.t_from = v.cast<double>();
+    else if (n == "t_to") a.t_to = v.cast<double>();
+    else if (n == "range") a.velocity_range = v.cast<double>();
+    else if (n == "bins") a.bins = v.cast<std::size_t>();
+    else if (n == "tracer_slab") a.tracer_slab = v.cast<double>();
+    else if (n == "signal_bins") a.signal_bins = v.cast<std::size_t>();
+    else if (n == "periods") a.periods = v.cast<std::size_t>();
+    else if (n == "period_min") a.period_min = v.cast<double>();
+    else if (n == "period_max") a.period_max = v.cast<double>();
+    else if (n == "omega0") a.omega0 = v.cast<double>();
+    else if (n == "max_times") a.max_times = v.cast<std::size_t>();
+    else if (n == "format") a.format = v.cast<std::string>();
+    else if (n == "output") a.output = py::str(v).cast<std::string>();
+    else if (n == "unwrapped") a.unwrapped = v.cast<bool>();
+    else if (n == "force") a.force = v.cast<bool>();
+    else
+      throw py::type_error("analyze() got an unexpected keyword argument '" + n +
+                           "' (options: layers, cutoff, max_lag, modes, t_from, t_to, range, bins, "
+                           "tracer_slab, signal_bins, periods, period_min, period_max, omega0, "
+                           "max_times, format, output, unwrapped, force)");
+  }
+  return a;
+}
+
+py::object analyze(const std::string& source, const std::string& observable, const py::kwargs& kw) {
+  const compare::AnalyzeArgs a = analyze_args(source, observable, kw);
+  compare::AnalysisOutput out;
+  {
+    py::gil_scoped_release release;
+    out = compare::analyze(a);
+  }
+  return with_arrays(out.json);
+}
+
+/// granular.contact: the options of `granular contact` ('-' written '_'), and curve=True.
+py::object contact(const py::kwargs& kw) {
+  dem::BinaryCollisionSetup setup = compare::default_contact_setup();
+  setup.record_curve = true;
+  for (const auto& [k, v] : kw) {
+    std::string n = py::str(k).cast<std::string>();
+    if (n == "curve") {
+      setup.record_curve = v.cast<bool>();
+      continue;
+    }
+    for (char& c : n)
+      if (c == '_') c = '-';
+    const compare::ContactOption* found = nullptr;
+    for (const compare::ContactOption& o : compare::contact_options())
+      if (o.name == n) found = &o;
+    if (found == nullptr) {
+      std::string names;
+      for (const compare::ContactOption& o : compare::contact_options()) {
+        std::string m = o.name;
+        for (char& c : m)
+          if (c == '-') c = '_';
+        names += m + ", ";
+      }
+      throw py::type_error("contact() got an unexpected keyword argument '" + py::str(k).cast<std::string>() +
+                           "' (options: " + names + "curve)");
+    }
+    switch (found->kind) {
+      case compare::ContactOption::Kind::kNumber: found->number(setup) = v.cast<double>(); break;
+      case compare::ContactOption::Kind::kText: found->text(setup) = v.cast<std::string>(); break;
+      case compare::ContactOption::Kind::kFlag: found->flag(setup) = v.cast<bool>(); break;
+    }
+  }
+  std::string text;
+  {
+    py::gil_scoped_release release;
+    const dem::BinaryCollisionResult r = compare::simulate_contact(setup);
+    text = compare::contact_json(r, setup, setup.record_curve);
+  }
+  py::dict d = py::module_::import("json").attr("loads")(text);
+  if (d.contains("curve")) {  // a list of samples -> a dict of columns
+    py::dict columns;
+    const py::list samples = d["curve"];
+    const py::module_ np = py::module_::import("numpy");
+    for (const char* c : {"t", "delta", "fn", "fx", "fy", "fz"}) {
+      py::list values;
+      for (const py::handle sample : samples) values.append(sample[c]);
+      columns[c] = np.attr("asarray")(values, "float64");
+    }
+    d["curve"] = columns;
+  }
+  return d;
+}
+
 struct PythonScene {
   core::Scene scene;
 };
@@ -221,7 +362,7 @@ PYBIND11_MODULE(granular, m) {
         docstring(q).c_str(), py::arg("phi"), py::arg("e") = 0.93);
   }
 
-  py::class_<PythonScene>(m, "Scene", "A validated scene (README 'Scene files')")
+  py::class_<PythonScene>(m, "Scene", "A validated scene (data/scenes/README.md)")
       .def(py::init([](const std::string& path, const py::object& overrides) { return make_scene(path, overrides, false); }),
            py::arg("path"), py::arg("overrides") = py::none(),
            "Loads a scene file; overrides is a dict of dotted keys (the CLI's --set)")
@@ -238,6 +379,16 @@ PYBIND11_MODULE(granular, m) {
       .def_property_readonly("count", [](const PythonScene& s) { return s.scene.particles.count; },
                              "particles.count");
 
+  m.def("analyze", &analyze, py::arg("source"), py::arg("observable"),
+        "granular analyze SOURCE OBSERVABLE --json as a dict (numeric lists as NumPy arrays): "
+        "SOURCE a run's trajectory.h5 (profiles, pdf, q6, msd, mixing, sk, export) or a signal, "
+        "FILE.csv or observables.h5:NAME[k] (pdf, cwt). Options as on the command line with '_' "
+        "for '-'; --from/--to are t_from/t_to.");
+  m.def("contact", &contact,
+        "granular contact --json as a dict: one binary collision with the DEM contact laws (SI "
+        "units); options as on the command line with '_' for '-' (normal, tangential, integrator, "
+        "speed, wall, kn, hertz_kn, hertz_damping, restitution, mu, dt, ...), curve=False omits "
+        "the force-time curve, which is otherwise a dict of arrays t, delta, fn, fx, fy, fz.");
   m.def("run", &run, py::arg("scene"), py::arg("out") = py::none(), py::arg("progress") = true,
         py::arg("force") = false,
         "Runs the scene (either engine) in this process and returns summary.json as a dict. With "

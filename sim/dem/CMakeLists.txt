@@ -13,3 +13,5 @@ add_library(granular_dem STATIC
 add_library(granular::dem ALIAS granular_dem)
 target_link_libraries(granular_dem PUBLIC granular_core
   PRIVATE SUNDIALS::arkode SUNDIALS::nvecserial Boost::headers Threads::Threads $<BUILD_INTERFACE:granular_warnings>)
+
+granular_pic_twin(granular_dem)

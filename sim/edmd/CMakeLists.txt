@@ -14,3 +14,5 @@ set_source_files_properties(engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-err
 # contraction of a * b + c.
 set_source_files_properties(scan_kernel.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
+
+granular_pic_twin(granular_edmd)

@@ -11,3 +11,5 @@ add_library(granular_io STATIC
 add_library(granular::io ALIAS granular_io)
 target_link_libraries(granular_io PUBLIC granular_core
   PRIVATE tomlplusplus::tomlplusplus hdf5::hdf5 nlohmann_json::nlohmann_json $<BUILD_INTERFACE:granular_warnings>)
+
+granular_pic_twin(granular_io)

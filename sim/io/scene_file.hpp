@@ -2,7 +2,7 @@
 /// @file scene_file.hpp
 /// The only scene-file parser (TOML, schema version 1). Dimensional values carry explicit units
 /// as strings ("4.8 mm", "2 1/s"); a bare number for a dimensional key is an error, and so is an
-/// unknown key. See README.md, "Scene files", for the reference of every key.
+/// unknown key. See data/scenes/README.md for the reference of every key.
 #include <string>
 #include <utility>
 #include <vector>

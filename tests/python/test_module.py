@@ -133,3 +133,54 @@ except KeyboardInterrupt:
     assert float(words[2]) < 30  # stops within a fraction of a second after the signal
     assert int(words[-1]) > 50   # the ticking thread ran during the run
     assert os.path.exists(tmp_path / "r" / "checkpoint.h5")
+
+
+def test_analyze_equals_the_cli(granular_program, tmp_path):
+    r = cli(granular_program, "run", DEFAULT, "--out", str(tmp_path / "r"), "--quiet", "--set", "particles.count=400",
+            "--set", "run.equilibration_strain=0", "--set", "run.duration_strain=3",
+            "--set", "output.snapshot_interval_strain=0.2", "--set", "output.sample_interval_strain=0.1")
+    assert r.returncode == 0, r.stderr
+    h5 = str(tmp_path / "r" / "trajectory.h5")
+    for observable, kwargs, flags in [("profiles", {"layers": 6}, ["--layers", "6"]),
+                                      ("q6", {}, []),
+                                      ("msd", {"t_from": 0.5}, ["--from", "0.5"]),
+                                      ("pdf", {"range": 8.0, "bins": 81}, ["--range", "8", "--bins", "81"])]:
+        want = cli_json(granular_program, "analyze", h5, observable, "--json", *flags)
+        got = granular.analyze(h5, observable, **kwargs)
+        assert json.loads(json.dumps(got, default=lambda a: a.tolist())) == want, observable
+    # A signal: a CSV time series, its PDF and Morlet transform.
+    t = np.arange(512) * 0.002
+    csv = tmp_path / "s.csv"
+    csv.write_text("t,v\n" + "".join(f"{a!r},{np.sin(2 * np.pi * a / 0.05)!r}\n" for a in t))
+    for observable in ("pdf", "cwt"):
+        want = cli_json(granular_program, "analyze", str(csv), observable, "--json")
+        got = granular.analyze(str(csv), observable)
+        assert json.loads(json.dumps(got, default=lambda a: a.tolist())) == want, observable
+    assert isinstance(granular.analyze(str(csv), "cwt")["ridge_period"], np.ndarray)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'layer'"):
+        granular.analyze(h5, "profiles", layer=3)
+    with pytest.raises(RuntimeError, match="unknown observable"):
+        granular.analyze(h5, "velocity")
+
+
+def test_contact_equals_the_cli(granular_program):
+    for kwargs, flags in [({}, []),
+                          ({"normal": "hertz", "hertz_damping": "restitution", "restitution": 0.84,
+                            "tangential": "mindlin", "mu": 0.3, "tangential_speed": 0.5},
+                           ["--normal", "hertz", "--hertz-damping", "restitution", "--restitution", "0.84",
+                            "--tangential", "mindlin", "--mu", "0.3", "--tangential-speed", "0.5"]),
+                          ({"wall": True, "integrator": "dopri5", "speed": 2.0},
+                           ["--wall", "--integrator", "dopri5", "--speed", "2"])]:
+        want = cli_json(granular_program, "contact", *flags)
+        got = granular.contact(**kwargs)
+        curve = got.pop("curve")
+        want_curve = want.pop("curve")
+        got.pop("wall_seconds")
+        want.pop("wall_seconds")
+        assert got == want
+        for c in ("t", "delta", "fn", "fx", "fy", "fz"):
+            assert curve[c].tolist() == [p[c] for p in want_curve], c
+    r = cli(granular_program, "contact", "--kn", "-1")
+    with pytest.raises(ValueError) as err:
+        granular.contact(kn=-1.0)
+    assert r.returncode == 2 and r.stderr.strip() == "granular: error: " + str(err.value)
