@@ -289,8 +289,8 @@ def bounded_stress_pdf(bounded, save):
         ax.set_yscale("log")
         shown = [v for v in p["density"] if v > 0]
         ax.set_ylim(min(shown) / 3.0, max(shown) * 3.0)
-        ax.set_xlabel("top wall P*_zz")
-        ax.set_ylabel("PDF")
+        ax.set_xlabel("top wall P*_zz = P_zz / (rho sigma^2 gamma_dot^2)")
+        ax.set_ylabel("probability density (per unit P*)")
         ax.set_title(run_label(r), fontsize=7)
         ax.legend(fontsize=6)
     fig.suptitle("Figs. 16-18: PDF of the wall stress with maximum-likelihood fits")
@@ -557,8 +557,8 @@ def main(out):
                              label="%s: slope %.2f" % (comp, e.get("slope", float("nan"))))
         xs = [-2.0, 2.0]
         axes[1].plot(xs, [2 * x for x in xs], "k-", lw=0.8, label="slope 2 (Gaussian)")
-        axes[0].set_xlabel("peculiar velocity / (sigma gamma_dot)")
-        axes[0].set_ylabel("p")
+        axes[0].set_xlabel("peculiar velocity v* = c / (sigma gamma_dot)")
+        axes[0].set_ylabel("probability density p(v*)")
         axes[1].set_xlabel("ln |v*|")
         axes[1].set_ylabel("ln(-ln p/p0)")
         axes[1].set_xlim(-3, 2.5)
@@ -579,7 +579,7 @@ def main(out):
         xs = [-2.0, 2.0]
         axes[1].plot(xs, [2 * x for x in xs], "k-", lw=0.8, label="slope 2 (Gaussian)")
         axes[0].set_xlabel("spin - layer mean spin (units of gamma_dot)")
-        axes[0].set_ylabel("p")
+        axes[0].set_ylabel("probability density p(omega*)")
         axes[1].set_xlabel("ln |omega*|")
         axes[1].set_ylabel("ln(-ln p/p0)")
         axes[1].set_xlim(-3, 2.5)
