@@ -1,12 +1,12 @@
 #pragma once
 /// @file theory_quantities.hpp
-/// The kinetic-theory quantities of steady simple shear at given (phi, e), each described once:
-/// name, options with their defaults and help, the equation and its source, and the function
-/// that evaluates it. Both front ends are generated from this table: `granular theory <name>`
-/// (compare/cli/theory_command.cpp: the option parsing, ranges and printing) and the Python
-/// module's granular.theory.<name> (compare/python). The evaluation takes a list of (phi, e)
-/// points, so the CLI passes the outer product of its --phi and --e lists and Python its
-/// broadcast arrays, and both get the same rows from the same code.
+/// The kinetic-theory quantities of `granular theory`, each described once: name, options with
+/// their defaults and help, the equation and its source, and the function that evaluates it.
+/// Both front ends are generated from this table: `granular theory <name>`
+/// (compare/cli/theory_command.cpp: the option parsing and printing) and the Python module's
+/// granular.theory.<name> (compare/python). The evaluation takes a list of points (the values
+/// of the quantity's row options, e.g. (phi, e)), so the CLI passes every combination of its
+/// lists and Python its broadcast arrays, and both get the same rows from the same code.
 #include <functional>
 #include <limits>
 #include <map>
@@ -24,31 +24,59 @@ inline constexpr double kNotGiven = std::numeric_limits<double>::quiet_NaN();
 /// "phi-max", "T"); Python uses the same name with '-' as '_'.
 struct QuantityOption {
   enum class Kind {
-    kPoint,   ///< phi or e: one value per row (the CLI's value/list/range, Python's arrays)
-    kNumber,  ///< an optional scalar (NaN default: not given)
-    kChoice,  ///< a name from `choices` (its default in `default_text`)
+    kSweep,   ///< one value per row (phi, e, z, V, t): the CLI's value/list/range, Python's
+              ///< arrays; the rows run over every combination (CLI) or the broadcast (Python)
+    kList,    ///< a list of values that is not a row (output times): value/list/range, arrays
+    kNumber,  ///< a scalar
+    kChoice,  ///< a name from `choices`
+    kText,    ///< free text (a file name)
+    kFlag,    ///< on or off
   };
   std::string name;
   Kind kind = Kind::kNumber;
   std::string help;
-  std::string default_text;  ///< kPoint: default value ("" = required); kChoice: the default
+  /// The default as the CLI would read it ("0.93", "-0.5:0.5:0.1", "walls"); "" = none: a
+  /// kSweep without one is required, a kNumber or kText without one is "not given" unless set.
+  std::string default_text;
   std::vector<std::string> choices;
+  bool required = false;  ///< a kNumber or kText that must be given
 };
 
 /// The arguments of one evaluation.
 struct QuantityArgs {
-  std::vector<std::pair<double, double>> points;  ///< (phi, e) of each row
-  std::map<std::string, double> numbers;          ///< the kNumber options that were given
-  std::map<std::string, std::string> choices;     ///< every kChoice option (defaults filled in)
+  /// One entry per row: the values of the kSweep options, in the order the options list them.
+  std::vector<std::vector<double>> points;
+  std::map<std::string, std::vector<double>> lists;  ///< kList options (defaults filled in)
+  std::map<std::string, double> numbers;  ///< kNumber options given, or with a default
+  std::map<std::string, std::string> choices;  ///< kChoice (defaults filled in) and kText given
+  std::map<std::string, bool> flags;           ///< kFlag options (false unless set)
 };
 
-/// The result: columns (inputs first) and one row per point.
+/// A parameter of the result: text or number (JSON keeps the type).
+struct QuantityParameter {
+  std::string name;
+  std::string text;
+  double number = 0.0;
+  bool is_number = false;
+  bool is_count = false;  ///< a whole number (JSON writes it without a fraction)
+};
+
+/// The result: columns (inputs first) and one row per point, and further tables (a force-time
+/// curve) when a quantity has them.
 struct QuantityTable {
   std::string quantity, equation, source;
-  std::vector<std::pair<std::string, std::string>> parameters;
+  std::vector<QuantityParameter> parameters;
   std::vector<std::string> inputs;   ///< leading columns that echo the inputs
   std::vector<std::string> columns;  ///< all columns
   std::vector<std::vector<double>> rows;
+  std::vector<std::string> notes;
+  std::vector<QuantityTable> more;
+
+  void set(const std::string& name, const std::string& value) { parameters.push_back({name, value, 0.0, false}); }
+  void set(const std::string& name, double value) { parameters.push_back({name, "", value, true}); }
+  void set_count(const std::string& name, long value) {
+    parameters.push_back({name, "", static_cast<double>(value), true, true});
+  }
 };
 
 struct Quantity {
@@ -61,11 +89,16 @@ struct Quantity {
   std::function<QuantityTable(const QuantityArgs&)> evaluate;
 };
 
-/// temperature, stresses, diffusion, mixture.
-[[nodiscard]] const std::vector<Quantity>& point_quantities();
+/// "a:b:step" (inclusive of b up to rounding), "v1,v2,...", or a single value; the errors name
+/// the option.
+[[nodiscard]] std::vector<double> parse_values(const std::string& text, const std::string& option);
+
+/// Every quantity of `granular theory`: temperature, stresses, diffusion, mixture, mixing,
+/// drift-diffusion, contact, cooling.
+[[nodiscard]] const std::vector<Quantity>& theory_quantities();
 
 /// The quantity of that name; throws std::invalid_argument listing the names otherwise.
-[[nodiscard]] const Quantity& point_quantity(const std::string& name);
+[[nodiscard]] const Quantity& theory_quantity(const std::string& name);
 
 /// "%.10g": how option values are quoted in error messages.
 [[nodiscard]] std::string number_text(double v);

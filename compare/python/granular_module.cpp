@@ -1,9 +1,10 @@
 /// @file granular_module.cpp
 /// The Python module `granular` (pybind11): the same entry points as the CLI, in-process.
 ///
-///   granular.theory.<quantity>(phi, e=0.93, **options) -> {column: ndarray}
-///       every quantity of compare/theory_quantities (temperature, stresses, diffusion, mixture),
-///       phi and e broadcast as NumPy arrays, evaluated in C++ by the code behind
+///   granular.theory.<quantity>(*rows, **options) -> {column: ndarray}
+///       every quantity of `granular theory` (compare/theory_quantities: temperature, stresses,
+///       diffusion, mixture, mixing, drift_diffusion, contact, cooling); the row arguments (phi,
+///       e; z; V; t) broadcast as NumPy arrays, evaluated in C++ by the code behind
 ///       `granular theory <quantity>`; options as on the command line ('-' written '_').
 ///   granular.Scene(path, overrides=None), granular.Scene.from_toml(text, overrides=None)
 ///       a validated scene; overrides {"particles.count": 2000, "particles.diameter": "4.8 mm"}
@@ -76,72 +77,123 @@ std::vector<io::Override> overrides_of(const py::object& overrides) {
   return out;
 }
 
-/// The options of one quantity from Python keyword arguments.
-compare::QuantityArgs quantity_args(const compare::Quantity& q, const py::kwargs& kwargs) {
+std::string python_name(std::string n) {
+  for (char& c : n)
+    if (c == '-') c = '_';
+  return n;
+}
+
+std::string docstring(const compare::Quantity& q) {
+  std::string rows, d;
+  for (const compare::QuantityOption& o : q.options) {
+    const std::string n = python_name(o.name);
+    if (o.kind == compare::QuantityOption::Kind::kSweep)
+      rows += (rows.empty() ? "" : ", ") + n + (o.default_text.empty() ? "" : "=" + o.default_text);
+    d += "  " + n + ": " + o.help + (o.default_text.empty() ? "" : " (default " + o.default_text + ")") + "\n";
+  }
+  return q.name + "(" + rows + (rows.empty() ? "" : ", ") + "**options) -> dict of NumPy arrays, one per column\n\n" +
+         q.help + "\n\nThe row arguments broadcast against each other (a default written as a range is that "
+         "range). Arguments:\n" + d + "\nThe same code as `granular theory " + q.name + " --json`.";
+}
+
+/// granular.theory.<quantity>(*rows, **options): the row arguments positionally or by name, as
+/// NumPy arrays broadcast against each other; every other option by name ('-' written '_').
+py::dict evaluate(const compare::Quantity& q, const py::args& args, const py::kwargs& kwargs) {
+  using Kind = compare::QuantityOption::Kind;
+  const py::module_ np = py::module_::import("numpy");
   compare::QuantityArgs a;
+  std::vector<const compare::QuantityOption*> sweeps;
   for (const compare::QuantityOption& o : q.options)
-    if (o.kind == compare::QuantityOption::Kind::kChoice) a.choices[o.name] = o.default_text;
+    if (o.kind == Kind::kSweep) sweeps.push_back(&o);
+  if (args.size() > sweeps.size())
+    throw py::type_error(q.name + "() takes at most " + std::to_string(sweeps.size()) + " positional arguments");
+  std::map<std::string, py::object> given;
+  for (std::size_t i = 0; i < args.size(); ++i) given[sweeps[i]->name] = args[i];
   for (const auto& [k, v] : kwargs) {
     std::string name = py::str(k).cast<std::string>();
     for (char& c : name)
       if (c == '_') c = '-';
-    const compare::QuantityOption* found = nullptr;
-    for (const compare::QuantityOption& o : q.options)
-      if (o.name == name && o.kind != compare::QuantityOption::Kind::kPoint) found = &o;
-    if (found == nullptr) {
+    bool known = false;
+    for (const compare::QuantityOption& o : q.options) known = known || o.name == name;
+    if (!known) {
       std::string names;
-      for (const compare::QuantityOption& o : q.options)
-        if (o.kind != compare::QuantityOption::Kind::kPoint) {
-          std::string n = o.name;
-          for (char& c : n)
-            if (c == '-') c = '_';
-          names += (names.empty() ? "" : ", ") + n;
-        }
+      for (const compare::QuantityOption& o : q.options) names += (names.empty() ? "" : ", ") + python_name(o.name);
       throw py::type_error(q.name + "() got an unexpected keyword argument '" + py::str(k).cast<std::string>() +
-                           "' (options: " + names + ")");
+                           "' (arguments: " + names + ")");
     }
-    if (found->kind == compare::QuantityOption::Kind::kChoice)
-      a.choices[found->name] = py::str(v).cast<std::string>();
-    else
-      a.numbers[found->name] = v.cast<double>();
+    if (given.count(name)) throw py::type_error(q.name + "() got multiple values for '" + python_name(name) + "'");
+    given[name] = py::reinterpret_borrow<py::object>(v);
   }
-  return a;
-}
-
-std::string docstring(const compare::Quantity& q) {
-  std::string d = q.name + "(phi, e=0.93, **options) -> dict of NumPy arrays, one per column\n\n" + q.help +
-                  "\n\nphi and e broadcast against each other. Options:\n";
+  py::list arrays;
   for (const compare::QuantityOption& o : q.options) {
-    if (o.kind == compare::QuantityOption::Kind::kPoint) continue;
-    std::string n = o.name;
-    for (char& c : n)
-      if (c == '-') c = '_';
-    d += "  " + n + ": " + o.help + (o.default_text.empty() ? "" : " (default " + o.default_text + ")") + "\n";
+    const auto it = given.find(o.name);
+    const bool has = it != given.end();
+    if (!has && (o.required || (o.kind == Kind::kSweep && o.default_text.empty())))
+      throw py::type_error(q.name + "() missing required argument '" + python_name(o.name) + "'");
+    switch (o.kind) {
+      case Kind::kSweep: {
+        // A default of one value is a scalar (it broadcasts to the other rows' shape).
+        py::object value = has ? it->second : py::none();
+        if (!has) {
+          const std::vector<double> d = compare::parse_values(o.default_text, "--" + o.name);
+          value = d.size() == 1 ? py::object(py::float_(d[0])) : py::object(py::cast(d));
+        }
+        arrays.append(np.attr("asarray")(value, "float64"));
+        break;
+      }
+      case Kind::kList:
+        a.lists[o.name] = has ? np.attr("ravel")(np.attr("asarray")(it->second, "float64")).cast<std::vector<double>>()
+                              : compare::parse_values(o.default_text, "--" + o.name);
+        break;
+      case Kind::kNumber:
+        if (has)
+          a.numbers[o.name] = it->second.cast<double>();
+        else if (!o.default_text.empty())
+          a.numbers[o.name] = std::stod(o.default_text);
+        break;
+      case Kind::kChoice:
+        a.choices[o.name] = has ? py::str(it->second).cast<std::string>() : o.default_text;
+        break;
+      case Kind::kText:
+        if (has) a.choices[o.name] = py::str(it->second).cast<std::string>();
+        break;
+      case Kind::kFlag:
+        a.flags[o.name] = has && it->second.cast<bool>();
+        break;
+    }
   }
-  return d + "\nThe same code as `granular theory " + q.name + " --json`.";
-}
-
-py::dict evaluate(const compare::Quantity& q, const py::object& phi, const py::object& e, const py::kwargs& kwargs) {
-  compare::QuantityArgs a = quantity_args(q, kwargs);
-  const py::module_ np = py::module_::import("numpy");
-  const py::tuple both = np.attr("broadcast_arrays")(np.attr("asarray")(phi, "float64"), np.attr("asarray")(e, "float64"));
-  const auto p = np.attr("ascontiguousarray")(both[0]).cast<py::array_t<double>>();
-  const auto r = np.attr("ascontiguousarray")(both[1]).cast<py::array_t<double>>();
-  const std::size_t n = static_cast<std::size_t>(p.size());
-  a.points.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) a.points.emplace_back(p.data()[i], r.data()[i]);
+  std::vector<py::ssize_t> shape;
+  if (!sweeps.empty()) {
+    const py::tuple both = np.attr("broadcast_arrays")(*arrays);
+    shape = both[0].attr("shape").cast<std::vector<py::ssize_t>>();  // 0-d for scalars
+    std::vector<py::array_t<double>> flat;
+    for (const py::handle b : both) flat.push_back(np.attr("ascontiguousarray")(b).cast<py::array_t<double>>());
+    const auto n = static_cast<std::size_t>(flat.front().size());
+    a.points.assign(n, std::vector<double>(flat.size()));
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = 0; k < flat.size(); ++k) a.points[i][k] = flat[k].data()[i];
+  }
   compare::QuantityTable t;
   {
     py::gil_scoped_release release;
     t = q.evaluate(a);
   }
-  const auto shape = both[0].attr("shape").cast<std::vector<py::ssize_t>>();  // 0-d for scalars
-  py::dict out;
-  for (std::size_t c = 0; c < t.columns.size(); ++c) {
-    py::array_t<double> col(shape);
-    double* dst = col.mutable_data();
-    for (std::size_t i = 0; i < n; ++i) dst[i] = t.rows[i][c];
-    out[py::str(t.columns[c])] = col;
+  const auto columns = [&np](const compare::QuantityTable& table, const std::vector<py::ssize_t>& table_shape) {
+    py::dict out;
+    for (std::size_t c = 0; c < table.columns.size(); ++c) {
+      py::array_t<double> col(table_shape);
+      double* dst = col.mutable_data();
+      for (std::size_t i = 0; i < table.rows.size(); ++i) dst[i] = table.rows[i][c];
+      out[py::str(table.columns[c])] = col;
+    }
+    return out;
+  };
+  // Without row arguments (drift-diffusion) the rows are the table's own (z cells).
+  py::dict out = columns(t, sweeps.empty() ? std::vector<py::ssize_t>{static_cast<py::ssize_t>(t.rows.size())} : shape);
+  if (!t.more.empty()) {
+    py::list more;
+    for (const auto& m : t.more) more.append(columns(m, {static_cast<py::ssize_t>(m.rows.size())}));
+    out["more"] = more;
   }
   return out;
 }
@@ -355,11 +407,11 @@ PYBIND11_MODULE(granular, m) {
   });
 
   py::module_ theory = m.def_submodule("theory", "Kinetic theory of steady simple shear (granular theory)");
-  for (const compare::Quantity& q : compare::point_quantities()) {
+  for (const compare::Quantity& q : compare::theory_quantities()) {
     theory.def(
-        q.name.c_str(),
-        [&q](const py::object& phi, const py::object& e, const py::kwargs& kwargs) { return evaluate(q, phi, e, kwargs); },
-        docstring(q).c_str(), py::arg("phi"), py::arg("e") = 0.93);
+        q.name == "drift-diffusion" ? "drift_diffusion" : q.name.c_str(),
+        [&q](const py::args& args, const py::kwargs& kwargs) { return evaluate(q, args, kwargs); },
+        docstring(q).c_str());
   }
 
   py::class_<PythonScene>(m, "Scene", "A validated scene (data/scenes/README.md)")

@@ -184,3 +184,41 @@ def test_contact_equals_the_cli(granular_program):
     with pytest.raises(ValueError) as err:
         granular.contact(kn=-1.0)
     assert r.returncode == 2 and r.stderr.strip() == "granular: error: " + str(err.value)
+
+
+OTHER_CASES = [
+    # (quantity, python positional rows, python kwargs, CLI flags)
+    ("mixing", [np.array([-0.4, 0.0, 0.3])], {"D": 0.05, "sigma_star": 0.03, "t": 12.0},
+     ["--z", "-0.4,0.0,0.3", "--D", "0.05", "--sigma-star", "0.03", "--t", "12"]),
+    ("mixing", [], {"D": 0.05, "sigma_star": 0.03, "geometry": "periodic"},
+     ["--D", "0.05", "--sigma-star", "0.03", "--geometry", "periodic"]),
+    ("cooling", [np.array([0.0, 1.0, 5.0])], {"phi": 0.3, "e": 0.8, "no_sonine": True},
+     ["--t", "0,1,5", "--phi", "0.3", "--e", "0.8", "--no-sonine"]),
+    ("contact", [], {"law": "kelvin", "V": np.array([0.5, 1.0, 2.0]), "wall": True},
+     ["--law", "kelvin", "--V", "0.5,1,2", "--wall"]),
+    ("drift_diffusion", [], {"times": [0.0, 20.0, 60.0], "cells": 40, "Tc": 1.5},
+     ["--times", "0,20,60", "--cells", "40", "--Tc", "1.5"]),
+]
+
+
+@pytest.mark.parametrize("name, rows, kwargs, flags", OTHER_CASES)
+def test_other_theory_quantities_equal_the_cli(granular_program, name, rows, kwargs, flags):
+    want = cli_json(granular_program, "theory", name.replace("_", "-"), "--json", *flags)
+    got = getattr(granular.theory, name)(*rows, **kwargs)
+    assert list(got) == want["columns"]
+    for column in want["columns"]:
+        values = [row[column] for row in want["rows"]]
+        np.testing.assert_array_equal(got[column].ravel(), np.array(values, dtype=float), err_msg=column)
+
+
+def test_contact_curve_and_missing_arguments(granular_program):
+    r = cli(granular_program, "theory", "contact", "--law", "hertz", "--V", "1", "--curve", "--json")
+    tables = [json.loads(t) for t in r.stdout.replace("}\n{", "}\n\x00{").split("\x00")]
+    got = granular.theory.contact(V=1.0, curve=True)
+    curve = got["more"][0]
+    for column in tables[1]["columns"]:
+        assert curve[column].tolist() == [row[column] for row in tables[1]["rows"]], column
+    with pytest.raises(TypeError, match="missing required argument 'D'"):
+        granular.theory.mixing(0.1, sigma_star=0.03)
+    with pytest.raises(TypeError, match="missing required argument 'phi'"):
+        granular.theory.temperature()
