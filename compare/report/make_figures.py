@@ -201,23 +201,27 @@ def bounded_wall_signal(bounded, save):
     runs = runs_with(bounded, "wall_signal")
     if not runs:
         return
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    # A third, empty panel holds the legend: with a dozen runs it would cover the curves.
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4), gridspec_kw={"width_ratios": [1, 1, 0.45]})
+    colours = plt.get_cmap("tab20")
     for n, (key, r) in enumerate(runs):
         w = r["arrays"]["wall_signal"]
-        c = "C%d" % n
+        c = colours(n % 20)
         lab = run_label(r) + ", bins of %g" % w["bin"]
         axes[0].plot(w["t"], w["P_zz_top"], "-", lw=0.6, color=c, label=lab)
         axes[0].plot(w["t"], w["P_zz_bottom"], ":", lw=0.6, color=c)
         axes[1].plot(w["t"], [-v for v in w["P_xz_top"]], "-", lw=0.6, color=c, label=lab)
-        for ax in axes:
+        for ax in axes[:2]:
             ax.axvline(w["production_start"], color=c, lw=0.5, ls="--")
     axes[0].set_ylabel("P*_zz (solid: top, dotted: bottom wall)")
     axes[1].set_ylabel("-P*_xz, top wall")
-    for ax in axes:
+    for ax in axes[:2]:
         ax.set_xlabel("t* from the start (dashed: production starts)")
         ax.set_yscale("log")
-        ax.legend(fontsize=6)
-    fig.suptitle("Figs. 10 a and 14: wall stress P*(t) between rough walls")
+    handles, labels = axes[1].get_legend_handles_labels()
+    axes[2].axis("off")
+    axes[2].legend(handles, labels, loc="center left", fontsize=6, frameon=False)
+    fig.suptitle("Figs. 10 a and 14: wall stress P*(t) = P/(rho sigma^2 gamma_dot^2) between rough walls")
     save(fig, "fig14_wall_stress.png")
 
 
@@ -449,7 +453,8 @@ def main(out):
 
     def save(fig, name):
         readable_log_axes(fig)
-        fig.tight_layout()
+        # Room for the figure title above the panels' own titles.
+        fig.tight_layout(rect=(0, 0, 1, 0.97) if fig._suptitle is not None else None)
         fig.savefig(os.path.join(out, name), dpi=110)
         plt.close(fig)
         made.append(name)
