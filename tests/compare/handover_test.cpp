@@ -24,17 +24,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// The Fig. 12 scene shrunk to 2000 grains (about 16 sigma x 16 sigma faces), no files but the
+/// A shipped scene shrunk to `count` grains and `strain` units of production, no files but the
 /// checkpoint.
-core::Scene fig12(double strain, std::vector<io::Override> extra = {}) {
-  std::vector<io::Override> o = {{"particles.count", "2000"},
+core::Scene short_run(const std::string& file, const std::string& count, double strain,
+                      std::vector<io::Override> extra) {
+  std::vector<io::Override> o = {{"particles.count", count},
                                  {"run.equilibration_strain", "0"},
                                  {"run.duration_strain", std::to_string(strain)},
                                  {"output.sample_interval_strain", "0.05"},
                                  {"output.snapshot_interval_strain", "0"},
                                  {"output.checkpoint_interval_strain", "0"}};
   o.insert(o.end(), extra.begin(), extra.end());
-  return io::load_scene(std::string(GRANULAR_SOURCE_DIR) + "/data/scenes/bounded_fig12.toml", o);
+  return io::load_scene(std::string(GRANULAR_SOURCE_DIR) + "/data/scenes/" + file, o);
+}
+
+/// The Fig. 12 scene with 2000 grains (about 16 sigma x 16 sigma faces).
+core::Scene fig12(double strain, std::vector<io::Override> extra = {}) {
+  return short_run("bounded_fig12.toml", "2000", strain, std::move(extra));
 }
 
 /// The largest position (periodic along the first `periodic` axes) and velocity differences.
@@ -89,16 +95,9 @@ TEST_F(Handover, ContinuingBetweenWallsFollowsTheUninterruptedRun) {
   EXPECT_NEAR(b.state.time, 0.05, 1e-12);
 }
 
-/// The default Lees-Edwards scene shrunk to 1000 grains, no files but the checkpoint.
+/// The default Lees-Edwards scene with 1000 grains.
 core::Scene sheared(double strain, std::vector<io::Override> extra = {}) {
-  std::vector<io::Override> o = {{"particles.count", "1000"},
-                                 {"run.equilibration_strain", "0"},
-                                 {"run.duration_strain", std::to_string(strain)},
-                                 {"output.sample_interval_strain", "0.05"},
-                                 {"output.snapshot_interval_strain", "0"},
-                                 {"output.checkpoint_interval_strain", "0"}};
-  o.insert(o.end(), extra.begin(), extra.end());
-  return io::load_scene(std::string(GRANULAR_SOURCE_DIR) + "/data/scenes/default.toml", o);
+  return short_run("default.toml", "1000", strain, std::move(extra));
 }
 
 TEST_F(Handover, ContinuingALeesEdwardsRunKeepsItsImageOffset) {
