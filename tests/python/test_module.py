@@ -222,3 +222,21 @@ def test_contact_curve_and_missing_arguments(granular_program):
         granular.theory.mixing(0.1, sigma_star=0.03)
     with pytest.raises(TypeError, match="missing required argument 'phi'"):
         granular.theory.temperature()
+
+
+def test_dem_run_equals_the_cli(granular_program, tmp_path):
+    """The DEM engine through granular.run: the loaded-wall bed, shortened."""
+    scene = os.path.join(SRC, "data", "scenes", "bounded_dem_loaded.toml")
+    sets = {"run.equilibration_strain": 0.05, "run.duration_strain": 0.1, "output.sample_interval_strain": 0.01}
+    flags = []
+    for k, v in sets.items():
+        flags += ["--set", f"{k}={v}"]
+    r = cli(granular_program, "run", scene, "--out", str(tmp_path / "cli"), "--quiet", *flags)
+    assert r.returncode == 0, r.stderr
+    want = json.load(open(tmp_path / "cli" / "summary.json"))
+    got = granular.run(granular.Scene(scene, sets), out=str(tmp_path / "py"), progress=False)
+    assert got["engine"] == "dem"
+    for key in want:
+        if "wall_time" in key or "per_second" in key:
+            continue
+        assert got[key] == want[key], key
