@@ -34,6 +34,18 @@
 namespace granular::compare {
 namespace {
 
+/// A progress or warning line: to opt.message_sink when set (the Python module), else stderr.
+template <class... A>
+void say(const RunOptions& opt, const char* format, A... args) {
+  char buf[2048];
+  std::snprintf(buf, sizeof buf, format, args...);
+  if (opt.message_sink)
+    opt.message_sink(buf);
+  else
+    std::fputs(buf, stderr);
+}
+
+
 namespace fs = std::filesystem;
 
 extern "C" void on_interrupt(int /*signal*/) { core::request_interrupt(); }
@@ -74,13 +86,13 @@ class SummaryErrors {
   }
 
   /// A warning on stderr naming the quantities whose blocking analysis found no plateau.
-  void warn() const {
+  void warn(const RunOptions& opt) const {
     if (unconverged_.empty()) return;
     std::string list;
     for (std::size_t k = 0; k < unconverged_.size() && k < 6; ++k)
       list += (k ? ", " : "") + unconverged_[k];
     if (unconverged_.size() > 6) list += ", ...";
-    std::fprintf(stderr,
+    say(opt,
                  "[granular] warning: the run is too short for the errors of %s: their blocking "
                  "analysis keeps fewer than %zu blocks of a correlation length, so the errors "
                  "are uncertain and likely too small; lengthen run.duration\n",
@@ -418,7 +430,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
           "; extend it, e.g. --set run.duration_strain=" +
           core::format_value(std::ceil(2.0 * ck.state.time - t_eq)));
     if (ck.code_version != opt.code_version)
-      std::fprintf(stderr,
+      say(opt,
                    "[granular] warning: checkpoint '%s' was written by code version %s, this is "
                    "%s: the continuation is bit for bit only on the same build\n",
                    opt.resume_from.c_str(), ck.code_version.c_str(), opt.code_version.c_str());
@@ -636,7 +648,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
       // ETA from this segment's pace (a resumed run starts at t_start, not at 0).
       const double done = time_now - t_start;
       const double eta = finite_end && done > 0.0 ? wall * (t_end - time_now) / done : NAN;
-      std::fprintf(stderr,
+      say(opt,
                    "[granular] t* %.3f/%.3f (%4.1f%%) %s | events/s %.3g | collisions/s %.3g | "
                    "T* %.4g | ETA %s\n",
                    time_now, t_end, 100.0 * frac, production ? "prod" : "equil", ev_rate, co_rate,
@@ -670,7 +682,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     j[key + "_err"] = err;
   };
   if (series("T").size() < 2)
-    std::fprintf(stderr,
+    say(opt,
                  "[granular] warning: %zu production samples: %s (lengthen run.duration or "
                  "shorten output.sample_interval)\n",
                  series("T").size(), series("T").empty() ? "no averages" : "no error estimates");
@@ -727,7 +739,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     j["segment_rapid_collisions"] = cf.rapid - c0.rapid;
     j["segment_rapid_collisions_chance"] = chance;
     if (rapid > chance + 4.0 * std::sqrt(chance) + 3.0)  // a warning, shown also with --quiet
-      std::fprintf(stderr,
+      say(opt,
                    "[granular] warning: %lld collisions followed the particle's previous one "
                    "within 1e-10 max(1, t) time units, against %.3g expected by chance at this "
                    "collision rate: inelastic collapse; %s\n",
@@ -744,7 +756,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
     const auto all = (cf.collisions + cf.wall_collisions) - (c0.collisions + c0.wall_collisions);
     const auto reg = cf.regularised - c0.regularised;
     if (all > 1000 && 2 * reg > all)
-      std::fprintf(stderr,
+      say(opt,
                    "[granular] warning: %lld of %lld collisions fell inside the TC window "
                    "(collision.tc) and were elastic: tc exceeds the flow's mean free time, so the "
                    "grains cannot cool; shorten collision.tc\n",
@@ -786,7 +798,7 @@ RunResult run_scene(const core::Scene& scene, const RunOptions& opt) {
                  "P* = P/(rho_p sigma^2 gamma_dot^2); axes x flow, y vorticity, z gradient"}};
   if (wall_stress) j["walls"] = walls_summary(scene, final_state, *wall_stress, errors);
   j["error_analysis"] = errors.json();
-  errors.warn();
+  errors.warn(opt);
   j["scene"] = scene.source_text;
   RunResult result;
   result.summary_json = j.dump(2);

@@ -23,6 +23,9 @@ struct RunOptions {
   /// Extra observers (analysis): they receive every collision, every sample through on_sample
   /// (equilibration samples too: check Sample::production), and on_finish at the end. Not owned.
   std::vector<core::Observer*> observers;
+  /// Where progress lines and warnings go (each a whole line with its newline); empty: stderr.
+  /// The Python module sends them to sys.stderr, which notebooks show.
+  std::function<void(const std::string&)> message_sink;
 };
 
 /// Engine factory over the engines this build provides (the one switch on Scene::engine).

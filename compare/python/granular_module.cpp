@@ -369,6 +369,14 @@ py::object run(const PythonScene& s, const py::object& out, bool progress, bool 
   opt.quiet = !progress;
   opt.force = force;
   opt.code_version = cli::code_version();
+  // Progress lines and warnings go to Python's sys.stderr (a notebook shows them; the process's
+  // own stderr it does not); the run releases the GIL, so the sink takes it back per line.
+  opt.message_sink = [](const std::string& line) {
+    py::gil_scoped_acquire hold;
+    const py::object err = py::module_::import("sys").attr("stderr");
+    err.attr("write")(line);
+    err.attr("flush")();
+  };
   compare::RunResult r;
   bool stopped_early = false;
   {

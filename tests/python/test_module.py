@@ -240,3 +240,12 @@ def test_dem_run_equals_the_cli(granular_program, tmp_path):
         if "wall_time" in key or "per_second" in key:
             continue
         assert got[key] == want[key], key
+
+
+def test_run_messages_go_to_python_stderr(capsys):
+    """Progress lines and warnings reach sys.stderr, which notebooks show."""
+    scene = granular.Scene(DEFAULT, {"particles.count": 300, "run.equilibration_strain": 0,
+                                     "run.duration_strain": 2, "output.progress_interval": "0.001 s"})
+    granular.run(scene, progress=True)
+    err = capsys.readouterr().err
+    assert "[granular] t* " in err and "collisions/s" in err, err
