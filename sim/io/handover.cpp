@@ -8,6 +8,7 @@
 
 #include "sim/core/engine.hpp"
 #include "sim/core/error.hpp"
+#include "sim/core/observables/periodic_geometry.hpp"
 #include "sim/core/state_check.hpp"
 #include "sim/core/walls.hpp"
 #include "sim/io/checkpoint.hpp"
@@ -155,19 +156,14 @@ core::ParticleState state_from_file(const core::Scene& target, const ParticleFil
   s.x.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     core::Vec3 r = (f.x[i] - f.lo) * len - 0.5 * lt;
-    if (target.bounded()) {
-      if (!(std::abs(r[2]) <= 0.5 * lt[2]))
-        mismatch(path, "particle " + std::to_string(i) + " lies at z = " + core::format_value(r[2]) +
-                           " sigma from the centre, outside the gap between the walls");
-    } else {
-      const double k = std::floor((r[2] + 0.5 * lt[2]) / lt[2]);
-      r[2] -= k * lt[2];
-      r[0] -= k * s.box.le_offset;
-    }
-    for (int d = 0; d < (target.bounded() ? 2 : 3); ++d) {
-      r[d] -= lt[d] * std::floor(r[d] / lt[d] + 0.5);
+    if (target.bounded() && !(std::abs(r[2]) <= 0.5 * lt[2]))
+      mismatch(path, "particle " + std::to_string(i) + " lies at z = " + core::format_value(r[2]) +
+                         " sigma from the centre, outside the gap between the walls");
+    // Periodic images folded (Lees-Edwards across z; z untouched between walls), then the
+    // rounding edge r = L/2 moved to -L/2: the engines take positions in [-L/2, L/2).
+    r = core::observables::fold_into_box(r, s.box);
+    for (int d = 0; d < (target.bounded() ? 2 : 3); ++d)
       if (r[d] >= 0.5 * lt[d]) r[d] -= lt[d];
-    }
     s.x[i] = r;
   }
   for (std::size_t i = 0; i < f.diameter.size(); ++i)
