@@ -24,26 +24,24 @@ namespace {
 using nlohmann::json;
 using compare::number_text;
 
-/// A result table: printed as one bare value (one row, one result column), an aligned text
+/// A result table, printed as one bare value (one row, one result column), an aligned text
 /// table, or JSON.
-struct Table {
-  std::string quantity;
-  std::string equation;
-  std::string source;
-  json parameters = json::object();
-  std::vector<std::string> inputs;   ///< leading columns that echo the inputs
-  std::vector<std::string> columns;  ///< all columns (inputs first)
-  std::vector<std::vector<double>> rows;
-  std::vector<std::string> notes;
-};
-
-void print_table(const Table& t, bool as_json, std::ostream& out) {
+void print_table(const compare::QuantityTable& t, bool as_json, std::ostream& out) {
   if (as_json) {
     json j;
     j["quantity"] = t.quantity;
     j["equation"] = t.equation;
     j["source"] = t.source;
-    j["parameters"] = t.parameters;
+    json parameters = json::object();
+    for (const auto& p : t.parameters) {
+      if (p.is_count)
+        parameters[p.name] = static_cast<long>(p.number);
+      else if (p.is_number)
+        parameters[p.name] = p.number;
+      else
+        parameters[p.name] = p.text;
+    }
+    j["parameters"] = parameters;
     j["columns"] = t.columns;
     json rows = json::array();
     for (const auto& r : t.rows) {
@@ -167,26 +165,8 @@ void add_quantity(CLI::App* theory, const compare::Quantity& q) {
     }
     if (!sweeps.empty()) a.points = std::move(points);
     const compare::QuantityTable r = q.evaluate(a);
-    for (const compare::QuantityTable* part = &r; part != nullptr;) {
-      Table t;
-      t.quantity = part->quantity;
-      t.equation = part->equation;
-      t.source = part->source;
-      for (const auto& prm : part->parameters) {
-        if (prm.is_count)
-          t.parameters[prm.name] = static_cast<long>(prm.number);
-        else if (prm.is_number)
-          t.parameters[prm.name] = prm.number;
-        else
-          t.parameters[prm.name] = prm.text;
-      }
-      t.inputs = part->inputs;
-      t.columns = part->columns;
-      t.rows = part->rows;
-      t.notes = part->notes;
-      print_table(t, o->json, std::cout);
-      part = part == &r && !r.more.empty() ? &r.more.front() : nullptr;
-    }
+    print_table(r, o->json, std::cout);
+    for (const compare::QuantityTable& more : r.more) print_table(more, o->json, std::cout);
   });
 }
 
