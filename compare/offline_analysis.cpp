@@ -352,6 +352,91 @@ AnalysisOutput export_frames(const H5mdTrajectory& traj, const AnalyzeArgs& a) {
 
 }  // namespace
 
+namespace {
+
+using Args = AnalyzeArgs;
+using OptionKind = AnalyzeOption::Kind;
+
+AnalyzeOption option(std::string name, OptionKind kind, std::string help, bool show_default = true,
+                     std::string python_name = "") {
+  AnalyzeOption o;
+  if (python_name.empty()) {
+    python_name = name;
+    for (char& c : python_name)
+      if (c == '-') c = '_';
+  }
+  o.name = std::move(name);
+  o.python_name = std::move(python_name);
+  o.kind = kind;
+  o.help = std::move(help);
+  o.show_default = show_default;
+  return o;
+}
+AnalyzeOption count(std::string name, std::string help, std::function<std::size_t&(Args&)> f, bool show = true) {
+  AnalyzeOption o = option(std::move(name), OptionKind::kCount, std::move(help), show);
+  o.count = std::move(f);
+  return o;
+}
+AnalyzeOption number(std::string name, std::string help, std::function<double&(Args&)> f, bool show = true,
+                     std::string python_name = "") {
+  AnalyzeOption o = option(std::move(name), OptionKind::kNumber, std::move(help), show, std::move(python_name));
+  o.number = std::move(f);
+  return o;
+}
+AnalyzeOption text(std::string name, std::string help, std::function<std::string&(Args&)> f, bool show = true) {
+  AnalyzeOption o = option(std::move(name), OptionKind::kText, std::move(help), show);
+  o.text = std::move(f);
+  return o;
+}
+AnalyzeOption flag(std::string name, std::string help, std::function<bool&(Args&)> f) {
+  AnalyzeOption o = option(std::move(name), OptionKind::kFlag, std::move(help), false);
+  o.flag = std::move(f);
+  return o;
+}
+
+std::vector<AnalyzeOption> make_analyze_options() {
+  std::vector<AnalyzeOption> o = {
+      count("layers", "Layers along z (profiles, pdf, mixing)", [](Args& a) -> std::size_t& { return a.layers; }),
+      number("cutoff", "Q6 bond cutoff in sigma", [](Args& a) -> double& { return a.cutoff; }),
+      count("max-lag", "MSD lags in frames (default frames/4)", [](Args& a) -> std::size_t& { return a.max_lag; },
+            false),
+      count("modes", "S(k_z): modes k = 2 pi m / L_z, m = 1..M", [](Args& a) -> std::size_t& { return a.modes; }),
+      number("from", "First frame time t* (signals: first sample time in s)",
+             [](Args& a) -> double& { return a.t_from; }, false, "t_from"),
+      number("to", "Last frame time t* (signals: last sample time in s)", [](Args& a) -> double& { return a.t_to; },
+             false, "t_to"),
+      number("range", "PDF range [-r, r]", [](Args& a) -> double& { return a.velocity_range; }),
+      count("bins", "PDF bins (odd)", [](Args& a) -> std::size_t& { return a.bins; }),
+      number("tracer-slab",
+             "msd: tracers are the grains with |z/L_z| below this at each origin (default 0.1 between walls, "
+             "all grains otherwise; 0 = all)",
+             [](Args& a) -> double& { return a.tracer_slab; }, false),
+      count("signal-bins", "signal pdf: bins over [min, max]", [](Args& a) -> std::size_t& { return a.signal_bins; }),
+      count("periods", "cwt: Fourier periods, geometric", [](Args& a) -> std::size_t& { return a.periods; }),
+      number("period-min", "cwt: smallest period [s] (default 4 dt)", [](Args& a) -> double& { return a.period_min; },
+             false),
+      number("period-max", "cwt: largest period [s] (default duration / 3)",
+             [](Args& a) -> double& { return a.period_max; }, false),
+      number("omega0", "cwt: Morlet centre frequency", [](Args& a) -> double& { return a.omega0; }),
+      count("max-times", "cwt --json: modulus map columns at most", [](Args& a) -> std::size_t& { return a.max_times; }),
+      text("format", "export: extxyz | lammps-dump", [](Args& a) -> std::string& { return a.format; }),
+      text("output", "export: the file to write", [](Args& a) -> std::string& { return a.output; }, false),
+      flag("unwrapped", "export: positions continuous in time (image and Lees-Edwards shifts undone)",
+           [](Args& a) -> bool& { return a.unwrapped; }),
+      flag("force", "export: replace an existing --output file", [](Args& a) -> bool& { return a.force; }),
+  };
+  for (AnalyzeOption& x : o)
+    if (x.name == "output") x.alias = "-o";
+  return o;
+}
+
+}  // namespace
+
+const std::vector<AnalyzeOption>& analyze_options() {
+  static const std::vector<AnalyzeOption> options = make_analyze_options();
+  return options;
+}
+
 AnalysisOutput analyze(const AnalyzeArgs& a) {
   if (is_signal_source(a.file)) {
     if (a.observable != "pdf" && a.observable != "cwt")

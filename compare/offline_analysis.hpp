@@ -9,8 +9,10 @@
 /// Both front ends call analyze(): `granular analyze` prints its text or JSON, the Python
 /// module's granular.analyze returns the JSON as a dict.
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "sim/core/observables/bond_order.hpp"
 
@@ -41,6 +43,25 @@ struct AnalyzeArgs {
   bool unwrapped = false;
   bool force = false;
 };
+
+/// One option of the analyses, described once for both front ends: `granular analyze --NAME`
+/// and granular.analyze(..., PYTHON_NAME=...).
+struct AnalyzeOption {
+  enum class Kind { kCount, kNumber, kText, kFlag };
+  std::string name;         ///< as on the command line, without the dashes ("max-lag", "from")
+  std::string python_name;  ///< the keyword in Python ("max_lag", "t_from": `from` is reserved)
+  std::string alias;        ///< a short command-line form ("-o"), or ""
+  Kind kind = Kind::kNumber;
+  std::string help;
+  bool show_default = true;  ///< the CLI help shows the default value
+  std::function<std::size_t&(AnalyzeArgs&)> count;
+  std::function<double&(AnalyzeArgs&)> number;
+  std::function<std::string&(AnalyzeArgs&)> text;
+  std::function<bool&(AnalyzeArgs&)> flag;
+};
+
+/// Every option of AnalyzeArgs but the source, the observable and json_out.
+[[nodiscard]] const std::vector<AnalyzeOption>& analyze_options();
 
 /// The result of one analysis: the JSON document (`--json`) and the text table.
 struct AnalysisOutput {

@@ -25,28 +25,17 @@ void add_analyze_command(CLI::App& app) {
                   "trajectory: profiles | pdf | q6 | msd | mixing | sk (free times: on-line only) | "
                   "export (frames as extxyz or a LAMMPS dump, --format, --output); signal: pdf | cwt")
       ->required();
-  cmd->add_option("--layers", args->layers, "Layers along z (profiles, pdf, mixing)")->capture_default_str();
-  cmd->add_option("--cutoff", args->cutoff, "Q6 bond cutoff in sigma")->capture_default_str();
-  cmd->add_option("--max-lag", args->max_lag, "MSD lags in frames (default frames/4)");
-  cmd->add_option("--modes", args->modes, "S(k_z): modes k = 2 pi m / L_z, m = 1..M")->capture_default_str();
-  cmd->add_option("--from", args->t_from, "First frame time t* (signals: first sample time in s)");
-  cmd->add_option("--to", args->t_to, "Last frame time t* (signals: last sample time in s)");
-  cmd->add_option("--range", args->velocity_range, "PDF range [-r, r]")->capture_default_str();
-  cmd->add_option("--bins", args->bins, "PDF bins (odd)")->capture_default_str();
-  cmd->add_option("--tracer-slab", args->tracer_slab,
-                  "msd: tracers are the grains with |z/L_z| below this at each origin (default 0.1 "
-                  "between walls, all grains otherwise; 0 = all)");
-  cmd->add_option("--signal-bins", args->signal_bins, "signal pdf: bins over [min, max]")->capture_default_str();
-  cmd->add_option("--periods", args->periods, "cwt: Fourier periods, geometric")->capture_default_str();
-  cmd->add_option("--period-min", args->period_min, "cwt: smallest period [s] (default 4 dt)");
-  cmd->add_option("--period-max", args->period_max, "cwt: largest period [s] (default duration / 3)");
-  cmd->add_option("--omega0", args->omega0, "cwt: Morlet centre frequency")->capture_default_str();
-  cmd->add_option("--max-times", args->max_times, "cwt --json: modulus map columns at most")->capture_default_str();
-  cmd->add_option("--format", args->format, "export: extxyz | lammps-dump")->capture_default_str();
-  cmd->add_option("--output,-o", args->output, "export: the file to write");
-  cmd->add_flag("--unwrapped", args->unwrapped,
-                "export: positions continuous in time (image and Lees-Edwards shifts undone)");
-  cmd->add_flag("--force", args->force, "export: replace an existing --output file");
+  for (const compare::AnalyzeOption& o : compare::analyze_options()) {
+    const std::string flag = "--" + o.name + (o.alias.empty() ? "" : "," + o.alias);
+    CLI::Option* added = nullptr;
+    switch (o.kind) {
+      case compare::AnalyzeOption::Kind::kCount: added = cmd->add_option(flag, o.count(*args), o.help); break;
+      case compare::AnalyzeOption::Kind::kNumber: added = cmd->add_option(flag, o.number(*args), o.help); break;
+      case compare::AnalyzeOption::Kind::kText: added = cmd->add_option(flag, o.text(*args), o.help); break;
+      case compare::AnalyzeOption::Kind::kFlag: added = cmd->add_flag(flag, o.flag(*args), o.help); break;
+    }
+    if (o.show_default) added->capture_default_str();
+  }
   cmd->add_flag("--json", args->json_out, "JSON output");
   cmd->callback([args] {
     const compare::AnalysisOutput out = compare::analyze(*args);

@@ -27,7 +27,6 @@
 
 #include <cmath>
 #include <csignal>
-#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -77,9 +76,17 @@ std::vector<io::Override> overrides_of(const py::object& overrides) {
   return out;
 }
 
+/// An option's keyword in Python: the command-line name with '_' for '-'.
 std::string python_name(std::string n) {
   for (char& c : n)
     if (c == '-') c = '_';
+  return n;
+}
+
+/// The command-line name of a Python keyword.
+std::string cli_name(std::string n) {
+  for (char& c : n)
+    if (c == '_') c = '-';
   return n;
 }
 
@@ -110,9 +117,7 @@ py::dict evaluate(const compare::Quantity& q, const py::args& args, const py::kw
   std::map<std::string, py::object> given;
   for (std::size_t i = 0; i < args.size(); ++i) given[sweeps[i]->name] = args[i];
   for (const auto& [k, v] : kwargs) {
-    std::string name = py::str(k).cast<std::string>();
-    for (char& c : name)
-      if (c == '_') c = '-';
+    const std::string name = cli_name(py::str(k).cast<std::string>());
     bool known = false;
     for (const compare::QuantityOption& o : q.options) known = known || o.name == name;
     if (!known) {
@@ -231,38 +236,29 @@ def _with_arrays(text):
   return convert(json_text);
 }
 
-/// granular.analyze keyword arguments: the CLI's options, '-' written '_' (--from and --to are
-/// t_from and t_to, --range is range).
+/// granular.analyze keyword arguments: the options of compare::analyze_options() by their
+/// Python names (the CLI's with '_' for '-'; --from and --to are t_from and t_to).
 compare::AnalyzeArgs analyze_args(const std::string& source, const std::string& observable, const py::kwargs& kw) {
   compare::AnalyzeArgs a;
   a.file = source;
   a.observable = observable;
   for (const auto& [k, v] : kw) {
     const std::string n = py::str(k).cast<std::string>();
-    if (n == "layers") a.layers = v.cast<std::size_t>();
-    else if (n == "cutoff") a.cutoff = v.cast<double>();
-    else if (n == "max_lag") a.max_lag = v.cast<std::size_t>();
-    else if (n == "modes") a.modes = v.cast<std::size_t>();
-    else if (n == "t_from") a.t_from = v.cast<double>();
-    else if (n == "t_to") a.t_to = v.cast<double>();
-    else if (n == "range") a.velocity_range = v.cast<double>();
-    else if (n == "bins") a.bins = v.cast<std::size_t>();
-    else if (n == "tracer_slab") a.tracer_slab = v.cast<double>();
-    else if (n == "signal_bins") a.signal_bins = v.cast<std::size_t>();
-    else if (n == "periods") a.periods = v.cast<std::size_t>();
-    else if (n == "period_min") a.period_min = v.cast<double>();
-    else if (n == "period_max") a.period_max = v.cast<double>();
-    else if (n == "omega0") a.omega0 = v.cast<double>();
-    else if (n == "max_times") a.max_times = v.cast<std::size_t>();
-    else if (n == "format") a.format = v.cast<std::string>();
-    else if (n == "output") a.output = py::str(v).cast<std::string>();
-    else if (n == "unwrapped") a.unwrapped = v.cast<bool>();
-    else if (n == "force") a.force = v.cast<bool>();
-    else
-      throw py::type_error("analyze() got an unexpected keyword argument '" + n +
-                           "' (options: layers, cutoff, max_lag, modes, t_from, t_to, range, bins, "
-                           "tracer_slab, signal_bins, periods, period_min, period_max, omega0, "
-                           "max_times, format, output, unwrapped, force)");
+    const compare::AnalyzeOption* found = nullptr;
+    for (const compare::AnalyzeOption& o : compare::analyze_options())
+      if (o.python_name == n) found = &o;
+    if (found == nullptr) {
+      std::string names;
+      for (const compare::AnalyzeOption& o : compare::analyze_options())
+        names += (names.empty() ? "" : ", ") + o.python_name;
+      throw py::type_error("analyze() got an unexpected keyword argument '" + n + "' (options: " + names + ")");
+    }
+    switch (found->kind) {
+      case compare::AnalyzeOption::Kind::kCount: found->count(a) = v.cast<std::size_t>(); break;
+      case compare::AnalyzeOption::Kind::kNumber: found->number(a) = v.cast<double>(); break;
+      case compare::AnalyzeOption::Kind::kText: found->text(a) = py::str(v).cast<std::string>(); break;
+      case compare::AnalyzeOption::Kind::kFlag: found->flag(a) = v.cast<bool>(); break;
+    }
   }
   return a;
 }
@@ -282,24 +278,18 @@ py::object contact(const py::kwargs& kw) {
   dem::BinaryCollisionSetup setup = compare::default_contact_setup();
   setup.record_curve = true;
   for (const auto& [k, v] : kw) {
-    std::string n = py::str(k).cast<std::string>();
-    if (n == "curve") {
+    const std::string keyword = py::str(k).cast<std::string>();
+    if (keyword == "curve") {
       setup.record_curve = v.cast<bool>();
       continue;
     }
-    for (char& c : n)
-      if (c == '_') c = '-';
+    const std::string n = cli_name(keyword);
     const compare::ContactOption* found = nullptr;
     for (const compare::ContactOption& o : compare::contact_options())
       if (o.name == n) found = &o;
     if (found == nullptr) {
       std::string names;
-      for (const compare::ContactOption& o : compare::contact_options()) {
-        std::string m = o.name;
-        for (char& c : m)
-          if (c == '-') c = '_';
-        names += m + ", ";
-      }
+      for (const compare::ContactOption& o : compare::contact_options()) names += python_name(o.name) + ", ";
       throw py::type_error("contact() got an unexpected keyword argument '" + py::str(k).cast<std::string>() +
                            "' (options: " + names + "curve)");
     }
