@@ -86,21 +86,29 @@ def test_scene_errors_are_the_clis(granular_program, tmp_path):
     assert s.count == 300 and s.engine == "edmd" and "diameter = '5 mm'" in s.toml
 
 
-def test_run_equals_the_cli(granular_program, tmp_path):
-    sets = {"particles.count": 400, "run.equilibration_strain": 1, "run.duration_strain": 4,
-            "output.sample_interval_strain": 0.1}
+def run_both(granular_program, tmp_path, scene, sets):
+    """The same scene and overrides run by the CLI and by granular.run: both summaries, after
+    checking that they agree field for field (all but the timing, which differs between runs)
+    and that granular.run returns what it wrote to summary.json."""
     flags = []
     for k, v in sets.items():
         flags += ["--set", f"{k}={v}"]
-    r = cli(granular_program, "run", DEFAULT, "--out", str(tmp_path / "cli"), "--quiet", *flags)
+    r = cli(granular_program, "run", scene, "--out", str(tmp_path / "cli"), "--quiet", *flags)
     assert r.returncode == 0, r.stderr
     want = json.load(open(tmp_path / "cli" / "summary.json"))
-    got = granular.run(granular.Scene(DEFAULT, sets), out=str(tmp_path / "py"), progress=False)
+    got = granular.run(granular.Scene(scene, sets), out=str(tmp_path / "py"), progress=False)
     assert got == json.load(open(tmp_path / "py" / "summary.json"))
     for key in want:
-        if "wall_time" in key or "per_second" in key:  # timing: differs from run to run
+        if "wall_time" in key or "per_second" in key:
             continue
         assert got[key] == want[key], key
+    return want, got
+
+
+def test_run_equals_the_cli(granular_program, tmp_path):
+    _, got = run_both(granular_program, tmp_path, DEFAULT,
+                      {"particles.count": 400, "run.equilibration_strain": 1, "run.duration_strain": 4,
+                       "output.sample_interval_strain": 0.1})
     assert got["T_star"] > 0
 
 
@@ -226,20 +234,10 @@ def test_contact_curve_and_missing_arguments(granular_program):
 
 def test_dem_run_equals_the_cli(granular_program, tmp_path):
     """The DEM engine through granular.run: the loaded-wall bed, shortened."""
-    scene = os.path.join(SRC, "data", "scenes", "bounded_dem_loaded.toml")
-    sets = {"run.equilibration_strain": 0.05, "run.duration_strain": 0.1, "output.sample_interval_strain": 0.01}
-    flags = []
-    for k, v in sets.items():
-        flags += ["--set", f"{k}={v}"]
-    r = cli(granular_program, "run", scene, "--out", str(tmp_path / "cli"), "--quiet", *flags)
-    assert r.returncode == 0, r.stderr
-    want = json.load(open(tmp_path / "cli" / "summary.json"))
-    got = granular.run(granular.Scene(scene, sets), out=str(tmp_path / "py"), progress=False)
+    _, got = run_both(granular_program, tmp_path, os.path.join(SRC, "data", "scenes", "bounded_dem_loaded.toml"),
+                      {"run.equilibration_strain": 0.05, "run.duration_strain": 0.1,
+                       "output.sample_interval_strain": 0.01})
     assert got["engine"] == "dem"
-    for key in want:
-        if "wall_time" in key or "per_second" in key:
-            continue
-        assert got[key] == want[key], key
 
 
 def test_run_messages_go_to_python_stderr(capsys):
