@@ -206,6 +206,25 @@ void read_extxyz_frame(std::istream& in, ParticleFile& f, std::size_t& line, std
   }
 }
 
+/// A data-file line begins a section (Atoms, Velocities, Masses, ...) when its first word
+/// starts with a letter; data lines start with a number.
+bool is_section(const std::string& text) {
+  const std::vector<std::string> w = split(text);
+  return !w.empty() && std::isalpha(static_cast<unsigned char>(w[0][0]));
+}
+
+/// The row of atom `id_text` (ids 1..count), marked in `seen`; a bad or repeated id is an error.
+std::size_t atom_row(const std::string& path, std::size_t line, const std::string& id_text, std::size_t count,
+                     std::vector<bool>& seen) {
+  const long id = integer(path, line, id_text, "atom id");
+  if (id < 1 || id > static_cast<long>(count))
+    fail(path, line, "atom id " + id_text + " is outside 1.." + std::to_string(count));
+  const auto i = static_cast<std::size_t>(id - 1);
+  if (seen[i]) fail(path, line, "atom id " + id_text + " appears twice");
+  seen[i] = true;
+  return i;
+}
+
 }  // namespace
 
 std::string particle_file_format(const std::string& path) {
@@ -265,27 +284,24 @@ ParticleFile read_lammps_data(const std::string& path) {
     comments.push_back(comment);
   }
   long n = -1;
-  bool have_x = false, have_y = false, have_z = false;
+  std::array<bool, 3> have{false, false, false};
   std::size_t k = 0;
   // Header: until the first section keyword (a line that starts with a letter).
   for (; k < lines.size(); ++k) {
     const auto& [ln, t] = lines[k];
     const std::vector<std::string> w = split(t);
-    if (std::isalpha(static_cast<unsigned char>(w[0][0]))) break;
+    if (is_section(t)) break;
+    int axis = -1;  // "xlo xhi", "ylo yhi", "zlo zhi"
+    for (int d = 0; d < 3; ++d) {
+      const std::string a(1, "xyz"[d]);
+      if (w.size() == 4 && w[2] == a + "lo" && w[3] == a + "hi") axis = d;
+    }
     if (w.size() == 2 && w[1] == "atoms") {
       n = integer(path, ln, w[0], "atoms");
-    } else if (w.size() == 4 && w[2] == "xlo" && w[3] == "xhi") {
-      f.lo[0] = number(path, ln, w[0], "xlo");
-      f.length[0] = number(path, ln, w[1], "xhi") - f.lo[0];
-      have_x = true;
-    } else if (w.size() == 4 && w[2] == "ylo" && w[3] == "yhi") {
-      f.lo[1] = number(path, ln, w[0], "ylo");
-      f.length[1] = number(path, ln, w[1], "yhi") - f.lo[1];
-      have_y = true;
-    } else if (w.size() == 4 && w[2] == "zlo" && w[3] == "zhi") {
-      f.lo[2] = number(path, ln, w[0], "zlo");
-      f.length[2] = number(path, ln, w[1], "zhi") - f.lo[2];
-      have_z = true;
+    } else if (axis >= 0) {
+      f.lo[axis] = number(path, ln, w[0], w[2]);
+      f.length[axis] = number(path, ln, w[1], w[3]) - f.lo[axis];
+      have[static_cast<std::size_t>(axis)] = true;
     } else if (w.size() == 6 && w[3] == "xy" && w[4] == "xz" && w[5] == "yz") {
       const double xy = number(path, ln, w[0], "xy"), yz = number(path, ln, w[2], "yz");
       f.tilt_xz = number(path, ln, w[1], "xz");
@@ -294,7 +310,7 @@ ParticleFile read_lammps_data(const std::string& path) {
     }
   }
   if (n < 1) fail(path, 0, "the header gives no 'N atoms' line");
-  if (!have_x || !have_y || !have_z) fail(path, 0, "the header must give xlo xhi, ylo yhi and zlo zhi");
+  if (!have[0] || !have[1] || !have[2]) fail(path, 0, "the header must give xlo xhi, ylo yhi and zlo zhi");
   if (!(f.length[0] > 0.0 && f.length[1] > 0.0 && f.length[2] > 0.0)) fail(path, 0, "the box edges must be positive");
   const auto count = static_cast<std::size_t>(n);
   f.x.assign(count, core::Vec3::Zero());
@@ -307,12 +323,13 @@ ParticleFile read_lammps_data(const std::string& path) {
     const std::vector<std::string> cw = split(comments[k]);
     const std::string style = cw.empty() ? "" : lower(cw[0]);
     ++k;
-    std::size_t first = k;
-    while (k < lines.size() && !std::isalpha(static_cast<unsigned char>(split(lines[k].second)[0][0]))) ++k;
+    const std::size_t first = k;
+    while (k < lines.size() && !is_section(lines[k].second)) ++k;
+    if ((section == "Atoms" || section == "Velocities") && k - first != count)
+      fail(path, ln, "the " + section + " section holds " + std::to_string(k - first) + " lines, the header " +
+                         std::to_string(count) + " atoms");
     if (section == "Atoms") {
       atoms = true;
-      if (k - first != count)
-        fail(path, ln, "the Atoms section holds " + std::to_string(k - first) + " lines, the header " + std::to_string(count) + " atoms");
       for (std::size_t r = first; r < k; ++r) {
         const auto& [rl, rt] = lines[r];
         const std::vector<std::string> w = split(rt);
@@ -324,11 +341,7 @@ ParticleFile read_lammps_data(const std::string& path) {
         const std::size_t want = sphere ? 7 : 5;
         if (w.size() != want && w.size() != want + 3)
           fail(path, rl, std::string(sphere ? "sphere" : "atomic") + " atoms have " + std::to_string(want) + " columns (or " + std::to_string(want + 3) + " with image flags), found " + std::to_string(w.size()));
-        const long id = integer(path, rl, w[0], "atom id");
-        if (id < 1 || id > n) fail(path, rl, "atom id " + w[0] + " is outside 1.." + std::to_string(n));
-        const auto i = static_cast<std::size_t>(id - 1);
-        if (seen[i]) fail(path, rl, "atom id " + w[0] + " appears twice");
-        seen[i] = true;
+        const std::size_t i = atom_row(path, rl, w[0], count, seen);
         if (f.type.empty()) f.type.assign(count, 0);
         f.type[i] = static_cast<int>(integer(path, rl, w[1], "atom type"));
         const std::size_t xcol = sphere ? 4 : 2;
@@ -339,18 +352,12 @@ ParticleFile read_lammps_data(const std::string& path) {
         for (int d = 0; d < 3; ++d) f.x[i][d] = number(path, rl, w[xcol + d], "position");
       }
     } else if (section == "Velocities") {
-      if (k - first != count)
-        fail(path, ln, "the Velocities section holds " + std::to_string(k - first) + " lines, the header " + std::to_string(count) + " atoms");
       for (std::size_t r = first; r < k; ++r) {
         const auto& [rl, rt] = lines[r];
         const std::vector<std::string> w = split(rt);
         if (w.size() != 4 && w.size() != 7)
           fail(path, rl, "velocities have 4 columns (id vx vy vz) or 7 (and wx wy wz), found " + std::to_string(w.size()));
-        const long id = integer(path, rl, w[0], "atom id");
-        if (id < 1 || id > n) fail(path, rl, "atom id " + w[0] + " is outside 1.." + std::to_string(n));
-        const auto i = static_cast<std::size_t>(id - 1);
-        if (seen_v[i]) fail(path, rl, "atom id " + w[0] + " appears twice");
-        seen_v[i] = true;
+        const std::size_t i = atom_row(path, rl, w[0], count, seen_v);
         if (f.v.empty()) f.v.assign(count, core::Vec3::Zero());
         for (int d = 0; d < 3; ++d) f.v[i][d] = number(path, rl, w[1 + d], "velocity");
         if (w.size() == 7) {
