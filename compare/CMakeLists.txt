@@ -36,7 +36,8 @@ add_dependencies(granular granular_version)
 set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # validation (issue 4): case files are TOML; the effective-restitution quadrature uses Boost.Math.
 target_link_libraries(granular_compare PRIVATE tomlplusplus::tomlplusplus Boost::headers)
-# validate / analyze locate data/validation and compare/report/make_figures.py in the source tree.
+# validate locates data/validation and compare/report/make_figures.py in the source tree, or in
+# PREFIX/share/granular once installed (cli::resource_root).
 target_compile_definitions(granular PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 granular_pic_twin(granular_compare)
