@@ -30,6 +30,14 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
+# MPI spreads the runs of `granular validate` and `granular sweep` over ranks
+# (compare/distributed); on by default when an MPI library is found. The one-process path
+# never initialises MPI.
+find_package(MPI COMPONENTS C QUIET)
+option(GRANULAR_MPI "Distribute validate and sweep runs over MPI ranks" ${MPI_C_FOUND})
+if(GRANULAR_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "GRANULAR_MPI is ON but no MPI library was found (Debian: libopenmpi-dev)")
+endif()
 if(GRANULAR_PYTHON)
   # Debian's interpreter: the first python3 on PATH may be another one without Debian's numpy.
   if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)

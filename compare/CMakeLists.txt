@@ -4,12 +4,15 @@ add_library(granular_compare STATIC
   theory_quantities.cpp
   offline_analysis.cpp
   contact_harness.cpp
+  sweep.cpp
   validation/tolerance.cpp
   validation/case_file.cpp
   validation/references.cpp
   validation/run_analysis.cpp
   validation/runner.cpp
   validation/report.cpp
+  distributed/process_group.cpp
+  distributed/task_farm.cpp
 )
 add_library(granular::compare ALIAS granular_compare)
 target_link_libraries(granular_compare PUBLIC granular_core granular_theory granular_edmd granular_dem granular_io
@@ -29,6 +32,7 @@ add_executable(granular
   cli/analyze_command.cpp
   cli/contact_command.cpp
   cli/theory_command.cpp
+  cli/sweep_command.cpp
 )
 target_link_libraries(granular PRIVATE granular_compare granular_edmd granular_dem granular_io
   granular_theory CLI11::CLI11 nlohmann_json::nlohmann_json granular_warnings)
@@ -36,6 +40,11 @@ add_dependencies(granular granular_version)
 set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # validation (issue 4): case files are TOML; the effective-restitution quadrature uses Boost.Math.
 target_link_libraries(granular_compare PRIVATE tomlplusplus::tomlplusplus Boost::headers)
+if(GRANULAR_MPI)
+  target_link_libraries(granular_compare PRIVATE MPI::MPI_C)
+  # The C API only: OpenMPI and MPICH otherwise pull in their deprecated C++ bindings.
+  target_compile_definitions(granular_compare PRIVATE GRANULAR_HAVE_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+endif()
 # validate locates data/validation and compare/report/make_figures.py in the source tree, or in
 # PREFIX/share/granular once installed (cli::resource_root).
 target_compile_definitions(granular PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

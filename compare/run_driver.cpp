@@ -314,6 +314,14 @@ void check_resume_overrides(const std::vector<io::Override>& overrides) {
   }
 }
 
+double estimate_run_cost(const core::Scene& scene) {
+  const double phi = scene.particles.solid_fraction;
+  const double g0 = (1.0 - 0.5 * phi) / std::pow(1.0 - phi, 3);
+  const core::UnitSystem u = core::reduced_units(scene);
+  return static_cast<double>(scene.particles.count) * (scene.run.equilibration + scene.run.duration) / u.time *
+         phi * g0;
+}
+
 std::size_t estimate_run_memory(const core::Scene& scene) {
   const core::UnitSystem u = core::reduced_units(scene);
   const core::Vec3 L = scene.box_lengths() / u.length;

@@ -58,6 +58,11 @@ void install_interrupt_handler();
 /// output buffers), an estimate for refusing scenes that cannot fit.
 [[nodiscard]] std::size_t estimate_run_memory(const core::Scene& scene);
 
+/// Relative cost of a run, for starting the longest first when runs share threads or ranks:
+/// particles x reduced length x the Enskog collision-rate factor phi g0_CS(phi) (the temperature
+/// is not known beforehand). Comparable between runs of one engine only.
+[[nodiscard]] double estimate_run_cost(const core::Scene& scene);
+
 /// Bytes of memory this process can still get: MemAvailable, bounded by a cgroup limit and by
 /// the address-space limit (ulimit -v).
 [[nodiscard]] std::size_t available_memory();

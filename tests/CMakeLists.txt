@@ -15,6 +15,7 @@ add_subdirectory(dem)
 add_subdirectory(io)
 add_subdirectory(theory)
 add_subdirectory(compare)
+add_subdirectory(distributed)
 
 # `cmake --install` of this build, and a downstream project built against the installed package.
 add_test(NAME install_downstream

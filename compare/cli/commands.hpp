@@ -23,5 +23,6 @@ void add_validate_command(CLI::App& app);  // validate_command.cpp (issue 4)
 void add_analyze_command(CLI::App& app);   // analyze_command.cpp  (issue 4)
 void add_contact_command(CLI::App& app);   // contact_command.cpp  (issue 5, DEM)
 void add_theory_command(CLI::App& app);    // theory_command.cpp   (issue 3)
+void add_sweep_command(CLI::App& app);     // sweep_command.cpp    (issue 15)
 
 }  // namespace granular::cli

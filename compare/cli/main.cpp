@@ -1,5 +1,5 @@
 /// @file main.cpp
-/// The `granular` command-line program: run, theory, contact, validate, analyze.
+/// The `granular` command-line program: run, theory, contact, validate, analyze, sweep.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <filesystem>
@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "compare/cli/commands.hpp"
+#include "compare/distributed/process_group.hpp"
 
 const std::string& granular::cli::resource_root() {
   static const std::string root = [] {
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   granular::cli::add_analyze_command(app);
   granular::cli::add_contact_command(app);
   granular::cli::add_theory_command(app);
+  granular::cli::add_sweep_command(app);
 
   try {
     app.parse(argc, argv);
@@ -41,9 +43,11 @@ int main(int argc, char** argv) {
   } catch (const std::bad_alloc&) {
     std::cerr << "granular: error: out of memory (an allocation failed); reduce particles.count "
                  "or the box volume (particles.solid_fraction), or free memory\n";
+    granular::compare::distributed::abort_job_if_distributed(2);
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "granular: error: " << e.what() << "\n";
+    granular::compare::distributed::abort_job_if_distributed(2);  // the other ranks would wait
     return 2;
   }
   return 0;

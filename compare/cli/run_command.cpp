@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "compare/cli/commands.hpp"
+#include "compare/distributed/process_group.hpp"
 #include "compare/run_driver.hpp"
 #include "sim/core/interrupt.hpp"
 #include "sim/io/checkpoint.hpp"
@@ -24,6 +25,10 @@ struct RunArgs {
 };
 
 void run(const RunArgs& a) {
+  if (compare::distributed::launcher_size() > 1)
+    throw std::runtime_error(
+        "granular run is one process, and " + std::to_string(compare::distributed::launcher_size()) +
+        " ranks would all write the same run: under mpirun use granular sweep or granular validate");
   std::vector<io::Override> overrides;
   for (const auto& s : a.sets) overrides.push_back(io::parse_override(s));
   core::Scene scene;

@@ -2,7 +2,8 @@
 /// `granular validate [--quick | --full | --all] [--only NAME ...] [--out DIR] [--jobs N]
 ///                    [--force] [--no-figures] [--cases DIR] [--list]`
 /// Runs the validation cases of data/validation/ (compare/VALIDATION.md), prints the table,
-/// writes DIR/report.md with figures, and exits with status 1 if any case fails.
+/// writes DIR/report.md with figures, and exits with status 1 if any case fails. Under
+/// `mpirun -np K` the runs are spread over the ranks and rank 0 writes the same output.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
@@ -32,6 +33,7 @@ struct ValidateArgs {
   bool list = false;
   std::string cases = resource_root() + "/data/validation";
   double progress = 30.0;
+  double rank_timeout = 120.0;
   std::string command_line;
 };
 
@@ -57,8 +59,10 @@ void validate(const ValidateArgs& a) {
   opt.force = a.force;
   opt.code_version = code_version();
   opt.progress_interval_s = a.progress;
+  opt.rank_timeout_s = a.rank_timeout;
   compare::install_interrupt_handler();
   const val::SuiteResult r = val::run_suite(opt, std::cerr);
+  if (r.worker) return;  // an MPI rank other than 0: rank 0 reports
   std::cout << "\n" << val::format_table(r, false);
   int pass = 0, known = 0;
   for (const auto& c : r.cases) {
@@ -107,6 +111,11 @@ void add_validate_command(CLI::App& app) {
   cmd->add_option("--cases", args->cases, "Directory of case files")->capture_default_str();
   cmd->add_option("--progress", args->progress, "Seconds between progress lines per run")
       ->capture_default_str();
+  cmd->add_option("--rank-timeout", args->rank_timeout,
+                  "Under MPI: seconds of silence after which a rank is lost and its runs go to "
+                  "other ranks (needs mpirun --enable-recovery)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->callback([args] {
     std::string c = "granular validate";
     c += args->full ? " --full" : args->all ? " --all" : args->bounded ? " --bounded" : " --quick";

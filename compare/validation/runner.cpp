@@ -16,8 +16,9 @@
 #include <ostream>
 #include <set>
 #include <sstream>
-#include <thread>
 
+#include "compare/distributed/process_group.hpp"
+#include "compare/distributed/task_farm.hpp"
 #include "compare/progress.hpp"
 #include "compare/run_driver.hpp"
 #include "compare/validation/references.hpp"
@@ -201,6 +202,12 @@ struct RunJob {
   std::string from_key;     ///< non-empty: starts from that run's final checkpoint
   bool keep_state = false;  ///< another run starts from this one: keep runs/<key>/checkpoint.h5
 };
+
+/// What the log calls a run: its first case, and how many more share it.
+std::string label_of(const RunJob& job) {
+  return job.case_names.front() +
+         (job.case_names.size() > 1 ? " (+" + std::to_string(job.case_names.size() - 1) + ")" : "");
+}
 
 /// Where a kept run leaves its files (summary, trajectory, final checkpoint).
 fs::path kept_run_dir(const fs::path& out, const std::string& key) { return out / "runs" / key; }
@@ -446,141 +453,131 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
     }
     to_run.push_back(&jobs_by_key[k]);
   }
-  // Longest runs first, so that parallel jobs finish together. Cost proxy: particles x strain x
-  // the Enskog collision-rate factor phi g0_CS(phi) (the temperature is not known beforehand).
-  auto cost = [](const core::Scene& s) {
-    const double phi = s.particles.solid_fraction;
-    const double g0 = (1.0 - 0.5 * phi) / std::pow(1.0 - phi, 3);
-    const core::UnitSystem u = core::reduced_units(s);
-    return static_cast<double>(s.particles.count) * (s.run.equilibration + s.run.duration) / u.time * phi * g0;
-  };
-  std::stable_sort(to_run.begin(), to_run.end(),
-                   [&](const RunJob* a, const RunJob* b) { return cost(*a->scene) > cost(*b->scene); });
   SuiteResult result;
   {
     std::set<std::string> keys;
     for (const auto* c : selected) keys.insert(key_of[c->name]);
     result.runs_total = static_cast<int>(keys.size());
   }
-  log << "[validate] " << selected.size() << " cases (" << done.size() << " cached), "
-      << result.runs_total << " runs (" << to_run.size() << " to simulate, " << opt.jobs
-      << " job" << (opt.jobs == 1 ? "" : "s") << "), output " << opt.out_dir << "\n"
-      << std::flush;
+  const distributed::ProcessGroup& group = distributed::process_group();
+  if (group.root())
+    log << "[validate] " << selected.size() << " cases (" << done.size() << " cached), "
+        << result.runs_total << " runs (" << to_run.size() << " to simulate, " << opt.jobs
+        << " job" << (opt.jobs == 1 ? "" : "s")
+        << (group.size > 1 ? " on each of " + std::to_string(group.size) + " ranks" : "")
+        << "), output " << opt.out_dir << "\n"
+        << std::flush;
 
-  // ---- simulate ----
-  std::mutex mutex;
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::atomic<int> finished{0};
+  // ---- simulate: one farm task per run, the longest first (estimate_run_cost); a run that
+  // starts from another run's state waits until that run has succeeded ----
+  std::vector<distributed::FarmTask> tasks;
+  std::map<std::string, int> task_of;
+  for (const RunJob* job : to_run) {
+    task_of[job->key] = static_cast<int>(tasks.size());
+    tasks.push_back({job->key, label_of(*job), estimate_run_cost(*job->scene), -1});
+  }
+  for (std::size_t i = 0; i < to_run.size(); ++i)
+    if (auto it = task_of.find(to_run[i]->from_key); it != task_of.end()) tasks[i].after = it->second;
+  std::mutex mutex;  // the log
   std::atomic<int> started{0};
-  std::vector<RunJob*> phase;  // the runs simulated now (see the phases below)
-  auto worker = [&] {
-    while (!stop) {
-      const std::size_t i = next++;
-      if (i >= phase.size()) return;
-      RunJob& job = *phase[i];
-      const int started_no = ++started;
-      std::string names;
-      for (const auto& n : job.case_names) names += (names.empty() ? "" : ", ") + n;
-      const std::string label = job.case_names.front() + (job.case_names.size() > 1 ? " (+" + std::to_string(job.case_names.size() - 1) + ")" : "");
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        log << "[validate] start run " << started_no << "/" << to_run.size() << " " << job.key << " ["
-            << short_scene(*job.scene) << "] for " << names << "\n"
-            << std::flush;
-      }
-      const auto tr = Clock::now();
-      json rec;
-      bool interrupted = false;
-      try {
-        core::Scene scene = *job.scene;
-        if (!job.from_key.empty())
-          scene.initial.from = (kept_run_dir(out, job.from_key) / "checkpoint.h5").string();
-        RunAnalysis analysis(scene);
-        const core::UnitSystem u = core::reduced_units(scene);
-        ProgressObserver progress(label, (scene.run.equilibration + scene.run.duration) / u.time,
-                                  opt.progress_interval_s, log, mutex);
-        RunOptions ro;
-        ro.quiet = true;
-        ro.code_version = opt.code_version;
-        ro.observers = analysis.observers();
-        ro.observers.push_back(&progress);
-        if (job.keep_state) {  // its final state starts another run
-          ro.out_dir = kept_run_dir(out, job.key).string();
-          ro.force = true;
-        }
-        const RunResult rr = run_scene(scene, ro);
-        interrupted = rr.interrupted;
-        if (!interrupted) rec = analysis.record(rr.summary_json);
-      } catch (const core::Interrupted&) {
-        interrupted = true;  // stopped while building the initial state
-      } catch (const std::exception& e) {
-        rec = json::object();
-        rec["error"] = e.what();
-      }
-      if (interrupted) {
-        stop = true;
-        std::lock_guard<std::mutex> lock(mutex);
-        log << "[validate] interrupted during " << label << " (not saved)\n" << std::flush;
-        return;
-      }
-      rec["run_key"] = job.key;
-      rec["cases"] = job.case_names;
-      rec["code_version"] = opt.code_version;
-      rec["wall_s"] = seconds_since(tr);
-      try {
-        write_atomic(out / "runs" / (job.key + ".json"), rec);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mutex);
-        log << "[validate] warning: " << e.what() << "\n";
-      }
+  const distributed::Execute execute = [&](std::size_t i, const distributed::Placement& where)
+      -> std::optional<std::string> {
+    const RunJob& job = *to_run[i];
+    const std::string label = tasks[i].label;
+    std::string names;
+    for (const auto& n : job.case_names) names += (names.empty() ? "" : ", ") + n;
+    {
       std::lock_guard<std::mutex> lock(mutex);
-      records[job.key] = std::move(rec);
-      const int f = ++finished;
-      const json& rr = records[job.key];
-      log << "[validate] done  run " << f << "/" << to_run.size() << " " << label << " in "
-          << hms(seconds_since(tr));
-      if (rr.contains("error"))
-        log << " ERROR: " << rr["error"].get<std::string>();
-      else if (rr.contains("summary"))
-        log << ", " << rr["summary"].value("collisions", 0LL) << " collisions, T* = "
-            << get_num(rr["measurements"]["T_star"]["value"]);
-      log << " (suite elapsed " << hms(seconds_since(t0)) << ")\n" << std::flush;
+      log << "[validate] start run ";
+      if (where.size > 1) log << "on rank " << where.rank << " (" << where.host << ") ";
+      else log << ++started << "/" << to_run.size() << " ";
+      log << job.key << " [" << short_scene(*job.scene) << "] for " << names << "\n" << std::flush;
     }
-  };
-  const int jobs = std::max(1, opt.jobs);
-  // Phases: a run that starts from another run's state waits until that run is recorded.
-  std::vector<RunJob*> pending = to_run;
-  while (!pending.empty() && !stop) {
-    std::vector<RunJob*> ready, later;
-    for (RunJob* j : pending) {
-      const bool go = j->from_key.empty() || records.count(j->from_key) != 0;
-      (go ? ready : later).push_back(j);
-    }
-    if (ready.empty()) break;  // unreachable: select_cases adds every source, keys have no loops
-    // A source that failed fails its followers (and theirs, in the next phase); they stay
-    // uncached and are retried next time.
-    phase.clear();
-    for (RunJob* j : ready) {
-      if (!j->from_key.empty() && records.at(j->from_key).contains("error")) {
-        records[j->key] = {{"error", "the run it starts from (" + j->from_key + ") failed"}};
-        continue;
+    // A run that throws fails its task (and the runs that start from it); on_outcome records
+    // the message, and the run is not cached.
+    json rec;
+    try {
+      core::Scene scene = *job.scene;
+      if (!job.from_key.empty())
+        scene.initial.from = (kept_run_dir(out, job.from_key) / "checkpoint.h5").string();
+      RunAnalysis analysis(scene);
+      const core::UnitSystem u = core::reduced_units(scene);
+      ProgressObserver progress(label, (scene.run.equilibration + scene.run.duration) / u.time,
+                                opt.progress_interval_s, log, mutex);
+      RunOptions ro;
+      ro.quiet = true;
+      ro.code_version = opt.code_version;
+      ro.observers = analysis.observers();
+      ro.observers.push_back(&progress);
+      if (job.keep_state) {  // its final state starts another run
+        ro.out_dir = kept_run_dir(out, job.key).string();
+        ro.force = true;
       }
-      phase.push_back(j);
+      const RunResult rr = run_scene(scene, ro);
+      if (rr.interrupted) return std::nullopt;
+      rec = analysis.record(rr.summary_json);
+    } catch (const core::Interrupted&) {
+      return std::nullopt;  // stopped while building the initial state
     }
-    pending = later;
-    if (phase.empty()) continue;
-    next = 0;
-    if (jobs == 1 || phase.size() <= 1) {
-      worker();
-    } else {
-      std::vector<std::thread> threads;
-      for (int j = 0; j < std::min<int>(jobs, static_cast<int>(phase.size())); ++j) threads.emplace_back(worker);
-      for (auto& t : threads) t.join();
+    if (where.size > 1) rec["rank"] = {{"rank", where.rank}, {"ranks", where.size}, {"host", where.host}};
+    return rec.dump();
+  };
+  int finished = 0;
+  bool stopped = false;
+  const distributed::OnOutcome on_outcome = [&](std::size_t i, const distributed::TaskOutcome& o) {
+    const RunJob& job = *to_run[i];
+    std::lock_guard<std::mutex> lock(mutex);
+    switch (o.status) {
+      case distributed::TaskStatus::kNotRun:
+        return;
+      case distributed::TaskStatus::kInterrupted:
+        stopped = true;
+        log << "[validate] interrupted during " << tasks[i].label << " (not saved)\n" << std::flush;
+        return;
+      case distributed::TaskStatus::kLost:
+      case distributed::TaskStatus::kFailed:
+        // Not cached: the next invocation runs it again.
+        records[job.key] = {{"error", o.text}};
+        log << "[validate] run " << tasks[i].label << " " << distributed::status_name(o.status) << ": " << o.text
+            << "\n" << std::flush;
+        return;
+      case distributed::TaskStatus::kDone:
+        break;
     }
+    json rec = json::parse(o.text);
+    rec["run_key"] = job.key;
+    rec["cases"] = job.case_names;
+    rec["code_version"] = opt.code_version;
+    rec["wall_s"] = o.wall_s;
+    try {
+      write_atomic(out / "runs" / (job.key + ".json"), rec);
+    } catch (const std::exception& e) {
+      log << "[validate] warning: " << e.what() << "\n";
+    }
+    records[job.key] = std::move(rec);
+    const json& rr = records[job.key];
+    log << "[validate] done  run " << ++finished << "/" << to_run.size() << " " << tasks[i].label << " in "
+        << hms(o.wall_s);
+    if (rr.contains("summary"))
+      log << ", " << rr["summary"].value("collisions", 0LL) << " collisions, T* = "
+          << get_num(rr["measurements"]["T_star"]["value"]);
+    log << " (suite elapsed " << hms(seconds_since(t0)) << ")\n" << std::flush;
+  };
+  distributed::FarmOptions fo;
+  fo.threads = std::max(1, opt.jobs);
+  fo.rank_timeout_s = opt.rank_timeout_s;
+  fo.claim_dir = (out / "runs").string();
+  fo.say = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex);
+    log << "[validate] " << line << "\n" << std::flush;
+  };
+  (void)distributed::run_farm(tasks, execute, on_outcome, fo);
+  if (!group.root()) {
+    result.worker = true;
+    return result;
   }
   result.runs_executed = finished;
-  result.interrupted = stop;
+  result.interrupted = stopped;
 
   // ---- evaluate ----
   const CaseLookup lookup = [&](const std::string& name) -> CaseLookupResult {

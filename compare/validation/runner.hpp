@@ -34,7 +34,8 @@ struct SuiteOptions {
   std::string out_dir;                ///< OUT
   std::string suite = "quick";        ///< "quick" | "full" | "all"
   std::vector<std::string> only;      ///< case names; empty = the whole suite
-  int jobs = 1;                       ///< runs in parallel (threads)
+  int jobs = 1;                       ///< runs in parallel (threads) in each process
+  double rank_timeout_s = 120.0;      ///< MPI: silence after which a rank's runs go elsewhere
   bool force = false;                 ///< ignore cached results
   std::string code_version = "unknown";
   double progress_interval_s = 30.0;  ///< wall seconds between progress lines per run
@@ -65,10 +66,13 @@ struct SuiteResult {
   int runs_executed = 0;  ///< actually simulated in this invocation
   double wall_s = 0.0;
   bool interrupted = false;
+  bool worker = false;    ///< an MPI rank other than 0: rank 0 holds the results
   [[nodiscard]] bool all_pass() const;
 };
 
-/// Runs the suite; progress lines go to `log`. Throws CaseFileError for bad case files (before
+/// Runs the suite over this process's threads, or over the ranks of an MPI job (every rank calls
+/// it; rank 0 writes the cache and gets the results: distributed/task_farm.hpp). Started runs
+/// leave claims in OUT/runs (see there). Progress lines go to `log`. Throws CaseFileError for bad case files (before
 /// anything runs) and std::invalid_argument for an unknown --only name.
 SuiteResult run_suite(const SuiteOptions& options, std::ostream& log);
 

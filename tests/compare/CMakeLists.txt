@@ -69,3 +69,7 @@ set_tests_properties(cli_analyze_signals PROPERTIES LABELS regression TIMEOUT 12
 granular_add_test(error_bars_test SOURCES error_bars_test.cpp
   LIBS granular_compare granular::io nlohmann_json::nlohmann_json LABELS validation)
 target_compile_definitions(error_bars_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The run scheduler of validate and sweep (issue 15): the one-process path; the MPI path below.
+granular_add_test(task_farm_test SOURCES task_farm_test.cpp LIBS granular_compare LABELS unit)
+target_compile_definitions(task_farm_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
