@@ -16,8 +16,9 @@
 ///   - A rank that falls silent (no heartbeat for `rank_timeout_s` while it holds a task: killed,
 ///     out of memory, its node lost) is reported; its tasks go to other ranks, up to
 ///     `max_attempts` in all, then are reported as lost. Only a launcher that lets the other ranks
-///     live on makes this possible (OpenMPI: `mpirun --enable-recovery`; Slurm: `srun
-///     --no-kill`); by default the launcher ends the whole job.
+///     live on makes this possible (OpenMPI 4: `mpirun --enable-recovery`, tested; Slurm's
+///     `srun --no-kill` is meant to); by default the launcher ends the whole job. After a loss
+///     the survivors end without MPI_Finalize, whose closing fence can wait for the dead rank.
 ///   - When the whole job ends (the launcher, a node of rank 0, Slurm's time limit), every task
 ///     that had started leaves a claim file in `claim_dir`; the next invocation reports each
 ///     claim (host, rank, pid, start time) and runs the task again. Finished tasks are cached by

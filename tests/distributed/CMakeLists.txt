@@ -11,3 +11,9 @@ if(GRANULAR_MPI)
       ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
   endif()
 endif()
+if(GRANULAR_MPI AND GRANULAR_MPIRUN)
+  # The Slurm example runs outside Slurm too (2 ranks here), in its quick form.
+  add_test(NAME example_slurm_sweep
+    COMMAND bash -c "rm -rf slurm_sweep_quick && OUT=$PWD/slurm_sweep_quick GRANULAR=$<TARGET_FILE:granular> SCENE=${PROJECT_SOURCE_DIR}/data/scenes/default.toml bash ${PROJECT_SOURCE_DIR}/data/examples/slurm_sweep.sh --quick && test $(grep -c ',done,' slurm_sweep_quick/sweep.csv) -eq 36")
+  set_tests_properties(example_slurm_sweep PROPERTIES LABELS regression TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
