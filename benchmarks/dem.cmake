@@ -7,3 +7,7 @@ target_include_directories(dem_speed_error PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(dem_bench_state dem_bench_state.cpp)
 target_link_libraries(dem_bench_state PRIVATE granular_dem granular_warnings)
 target_include_directories(dem_bench_state PRIVATE ${PROJECT_SOURCE_DIR})
+# The halo of a brick decomposition on the engine's own neighbour list (sim/dem/DESIGN-MPI.md).
+add_executable(halo_count mpi/halo_count.cpp)
+target_link_libraries(halo_count PRIVATE granular_dem granular_warnings)
+target_include_directories(halo_count PRIVATE ${PROJECT_SOURCE_DIR})
