@@ -17,6 +17,10 @@ const char* code_version();
 /// data/validation, data/scenes and compare/report/make_figures.py.
 const std::string& resource_root();
 
+/// The options of the commands that run many runs (validate, sweep): runs at once per process,
+/// seconds between progress lines, and the silence after which an MPI rank is lost.
+void add_many_runs_options(CLI::App& cmd, int& jobs, double& progress, double& rank_timeout);
+
 void add_run_command(CLI::App& app);       // run_command.cpp      (issue 2, 5)
 // COMMANDS: each area adds its declaration below this line.
 void add_validate_command(CLI::App& app);  // validate_command.cpp (issue 4)

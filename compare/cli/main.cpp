@@ -24,6 +24,17 @@ const std::string& granular::cli::resource_root() {
   return root;
 }
 
+void granular::cli::add_many_runs_options(CLI::App& cmd, int& jobs, double& progress,
+                                          double& rank_timeout) {
+  cmd.add_option("--jobs", jobs, "Runs at once in each process (threads)")->check(CLI::Range(1, 64));
+  cmd.add_option("--progress", progress, "Seconds between progress lines per run")->capture_default_str();
+  cmd.add_option("--rank-timeout", rank_timeout,
+                 "Under MPI: seconds of silence after which a rank is lost and its runs go to "
+                 "other ranks (needs mpirun --enable-recovery)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"granular: simulations of sheared granular flows checked against kinetic theory"};
   app.set_version_flag("--version", std::string("granular ") + granular::cli::code_version());

@@ -80,16 +80,9 @@ void add_sweep_command(CLI::App& app) {
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("--out", args->out, "Output directory (a rerun continues it)");
-  cmd->add_option("--jobs", args->jobs, "Runs at once in each process")->check(CLI::Range(1, 64));
   cmd->add_flag("--force", args->force, "Rerun every point; accept a directory holding another sweep");
   cmd->add_flag("--list", args->list, "Print the points and exit");
-  cmd->add_option("--progress", args->progress, "Seconds between progress lines per run")
-      ->capture_default_str();
-  cmd->add_option("--rank-timeout", args->rank_timeout,
-                  "Under MPI: seconds of silence after which a rank is lost and its runs go to "
-                  "other ranks (needs mpirun --enable-recovery)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  add_many_runs_options(*cmd, args->jobs, args->progress, args->rank_timeout);
   cmd->callback([args] { sweep(*args); });
 }
 

@@ -104,18 +104,11 @@ void add_validate_command(CLI::App& app) {
   cmd->add_option("--only", args->only, "Run only these cases (and the cases they reference)")
       ->take_all();
   cmd->add_option("--out", args->out, "Output directory (default validate-<suite>)");
-  cmd->add_option("--jobs", args->jobs, "Runs in parallel")->check(CLI::Range(1, 64));
   cmd->add_flag("--force", args->force, "Ignore cached results and rerun");
   cmd->add_flag("--no-figures", args->no_figures, "Skip the matplotlib figures");
   cmd->add_flag("--list", args->list, "List the selected cases and exit");
   cmd->add_option("--cases", args->cases, "Directory of case files")->capture_default_str();
-  cmd->add_option("--progress", args->progress, "Seconds between progress lines per run")
-      ->capture_default_str();
-  cmd->add_option("--rank-timeout", args->rank_timeout,
-                  "Under MPI: seconds of silence after which a rank is lost and its runs go to "
-                  "other ranks (needs mpirun --enable-recovery)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  add_many_runs_options(*cmd, args->jobs, args->progress, args->rank_timeout);
   cmd->callback([args] {
     std::string c = "granular validate";
     c += args->full ? " --full" : args->all ? " --all" : args->bounded ? " --bounded" : " --quick";
