@@ -19,6 +19,7 @@
 #include "compare/validation/runner.hpp"
 #include "sim/core/interrupt.hpp"
 #include "sim/io/atomic_file.hpp"
+#include "sim/io/checkpoint.hpp"
 
 namespace granular::compare {
 namespace {
@@ -130,6 +131,25 @@ std::string csv_value(const std::string& s) {
   return q + "\"";
 }
 
+/// Why the checkpoint a stopped run left cannot continue it ("" if it can): it must exist,
+/// belong to this point's scene and this code version, and end before the run does.
+std::string resumable(const fs::path& checkpoint, const core::Scene& scene, const SweepOptions& opt) {
+  std::error_code ec;
+  if (opt.force || !fs::exists(checkpoint, ec)) return "no checkpoint";
+  try {
+    const io::CheckpointData ck = io::read_checkpoint(checkpoint.string());
+    if (ck.code_version != opt.code_version) return "its checkpoint is of code " + ck.code_version;
+    if (io::parse_scene(ck.scene_toml, {}, checkpoint.string()).source_text != scene.source_text)
+      return "its checkpoint is of another scene";
+    const core::UnitSystem u = core::reduced_units(scene);
+    if (ck.state.time >= (scene.run.equilibration + scene.run.duration) / u.time * (1.0 - 1e-12))
+      return "its checkpoint is at the run's end, but the run has no record";
+  } catch (const std::exception& e) {
+    return std::string("its checkpoint cannot be read: ") + e.what();
+  }
+  return "";
+}
+
 }  // namespace
 
 SweepAxis parse_axis(const std::string& text) {
@@ -239,14 +259,27 @@ SweepResult run_sweep(const SweepOptions& opt, std::ostream& log) {
     }
     RunOptions ro;
     ro.out_dir = (runs / p.name).string();
-    ro.force = true;  // no record: whatever is there is a run that did not finish
     ro.code_version = opt.code_version;
+    const fs::path checkpoint = runs / p.name / "checkpoint.h5";
+    if (const std::string why = resumable(checkpoint, p.scene, opt); why.empty()) {
+      ro.resume_from = checkpoint.string();  // a run that was stopped (SIGTERM, a time limit)
+    } else {
+      ro.force = true;  // no record: whatever is there is a run that did not finish
+      if (fs::exists(checkpoint)) {
+        std::lock_guard<std::mutex> lock(mutex);
+        log << "[sweep] " << p.name << ": starting afresh (" << why << ")\n" << std::flush;
+      }
+    }
     core::Scene scene = p.scene;
     scene.output.progress_interval_s = opt.progress_interval_s;
     ro.message_sink = [&](const std::string& line) {
       std::lock_guard<std::mutex> lock(mutex);
       log << "[sweep] " << p.name << ": " << line << std::flush;
     };
+    if (!ro.resume_from.empty()) {
+      std::lock_guard<std::mutex> lock(mutex);
+      log << "[sweep] " << p.name << ": continuing from its checkpoint\n" << std::flush;
+    }
     const RunResult r = run_scene(scene, ro);
     if (r.interrupted) return std::nullopt;
     json rec = {{"summary", json::parse(r.summary_json)}};
@@ -336,7 +369,8 @@ SweepResult run_sweep(const SweepOptions& opt, std::ostream& log) {
     table.push_back(row);
     auto num = [&](const char* k) { return s && s->contains(k) && (*s)[k].is_number() ? (*s)[k].get<double>() : NAN; };
     std::snprintf(line, sizeof line, "%-40s %-12s %14.6g %12.3g %10.1f\n", p.name.c_str(), status[i].c_str(),
-                  num("T_star"), num("T_star_err"), records[i].value("wall_s", NAN));
+                  num("T_star"), num("T_star_err"),
+                  records[i].is_object() ? records[i].value("wall_s", NAN) : NAN);
     text << line;
   }
   write_json(out / "sweep.json", {{"code_version", opt.code_version}, {"plan", "plan.json"},

@@ -8,7 +8,9 @@
 ///   plan.json               the scene, the --set overrides, the axes and every point's resolved
 ///                           scene; a DIR holding another plan is refused (no silent overwrite)
 ///   runs/<point>/           the run's own output (summary.json, trajectory.h5, observables.h5,
-///                           checkpoint.h5), written by the rank that ran it
+///                           checkpoint.h5), written by the rank that ran it; a run stopped by
+///                           SIGINT/SIGTERM (a time limit) continues from its checkpoint on the
+///                           next invocation (same scene and code), else it starts afresh
 ///   runs/<point>.json       its record: cache key, values, summary, where and how long it ran;
 ///                           a point whose record has the current key is not run again
 ///   runs/<point>.claim      left while the point runs: a rerun after a killed job reports it

@@ -3,7 +3,8 @@
 # (granular sweep: compare/sweep.hpp). Submit with
 #     sbatch data/examples/slurm_sweep.sh
 # and, after a time limit or a lost node, submit the same script again: it runs only the points
-# without a result and reports each run that was killed (host, rank, pid). Outside Slurm it runs
+# without a result, continues the runs that Slurm's SIGTERM stopped from their checkpoints, and
+# reports each run that was killed outright (host, rank, pid). Outside Slurm it runs
 # on this machine with 2 ranks; `--quick` makes the runs tiny (seconds; a smoke test).
 #
 #SBATCH --job-name=granular-sweep

@@ -6,8 +6,9 @@ Real ranks of Debian's OpenMPI (mpirun --oversubscribe: 2-3 ranks on the CI's 2 
   bit for bit, the same sweep.csv physics columns;
 - a rank killed with SIGKILL in the middle of its run, under `mpirun --enable-recovery`: rank 0
   reports the silent rank, gives the run to another rank, and that run equals the one-process run;
-- the same kill under plain mpirun ends the job; the next invocation reports the killed run (host,
-  rank, pid) and runs only the points without a result;
+- the same kill under plain mpirun ends the job (the other ranks stop on SIGTERM and leave
+  checkpoints); the next invocation reports the killed run (host, rank, pid), continues the
+  stopped ones from their checkpoints and runs only the points without a result;
 - `granular validate` on 2 ranks writes the same run records as one process.
 """
 import glob
@@ -18,25 +19,14 @@ import signal
 import subprocess
 import time
 
-import h5py
-import numpy as np
 import pytest
+from sweep_helpers import assert_same_runs, csv_physics, sweep_args
 
 MPIRUN = shutil.which("mpirun")
 pytestmark = pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
            # containers without ptrace: OpenMPI's shared-memory single copy (CMA) fails there
            OMPI_MCA_btl_vader_single_copy_mechanism="none", OMPI_MCA_rmaps_base_oversubscribe="1")
-SCENE = os.path.join(os.path.dirname(__file__), "..", "..", "data", "scenes", "default.toml")
-TIMING = ("wall_time", "per_second", "code_version")
-
-
-def sweep_args(granular, out, count=300, strain=2, seeds="1,2"):
-    return [granular, "sweep", SCENE, "--set", f"particles.count={count}",
-            "--set", "run.equilibration_strain=1", "--set", f"run.duration_strain={strain}",
-            "--set", f"output.snapshot_interval_strain={strain / 4}",
-            "--vary", "particles.solid_fraction=0.2,0.3", "--vary", f"seed={seeds}",
-            "--out", str(out), "--progress", "1000"]
 
 
 def mpi(np_, args, recovery=False):
@@ -44,34 +34,6 @@ def mpi(np_, args, recovery=False):
     if recovery:
         cmd.append("--enable-recovery")
     return cmd + args
-
-
-def physics(summary):
-    return {k: v for k, v in summary.items() if not any(t in k for t in TIMING)}
-
-
-def assert_same_runs(a, b):
-    """Every point of sweep directory a equals that of b: summary and trajectory frames."""
-    names = sorted(os.path.basename(p) for p in glob.glob(f"{a}/runs/*") if os.path.isdir(p))
-    assert names == sorted(os.path.basename(p) for p in glob.glob(f"{b}/runs/*") if os.path.isdir(p))
-    assert names
-    for n in names:
-        with open(f"{a}/runs/{n}/summary.json") as fa, open(f"{b}/runs/{n}/summary.json") as fb:
-            assert physics(json.load(fa)) == physics(json.load(fb)), n
-        with h5py.File(f"{a}/runs/{n}/trajectory.h5") as ha, h5py.File(f"{b}/runs/{n}/trajectory.h5") as hb:
-            for field in ("position", "velocity"):
-                pa = ha[f"particles/all/{field}/value"][...]
-                pb = hb[f"particles/all/{field}/value"][...]
-                assert pa.shape == pb.shape and pa.shape[0] > 1, (n, field)
-                assert np.array_equal(pa, pb), (n, field)
-
-
-def csv_physics(path):
-    with open(path) as f:
-        rows = [line.rstrip("\n").split(",") for line in f if not line.startswith("#")]
-    head = rows[0]
-    keep = [i for i, h in enumerate(head) if not any(t in h for t in TIMING)]
-    return [[r[i] for i in keep] for r in rows]
 
 
 def test_sweep_on_two_ranks_equals_one_process(granular, tmp_path):
@@ -112,7 +74,7 @@ LONG = dict(count=3000, strain=30, seeds="1,2")
 def test_killed_rank_is_reported_and_its_run_redone_by_another(granular, tmp_path):
     one, out = tmp_path / "one", tmp_path / "mpi"
     subprocess.run(sweep_args(granular, one, **LONG), check=True, env=ENV, capture_output=True)
-    p = subprocess.Popen(mpi(3, sweep_args(granular, out, **LONG) + ["--rank-timeout", "3"], recovery=True),
+    p = subprocess.Popen(mpi(3, sweep_args(granular, out, **LONG) + ["--rank-timeout", "5"], recovery=True),
                          env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     pid, point = wait_for_claim(out, 1)
     os.kill(pid, signal.SIGKILL)
