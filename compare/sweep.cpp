@@ -263,6 +263,8 @@ SweepResult run_sweep(const SweepOptions& opt, std::ostream& log) {
     const fs::path checkpoint = runs / p.name / "checkpoint.h5";
     if (const std::string why = resumable(checkpoint, p.scene, opt); why.empty()) {
       ro.resume_from = checkpoint.string();  // a run that was stopped (SIGTERM, a time limit)
+      std::lock_guard<std::mutex> lock(mutex);
+      log << "[sweep] " << p.name << ": continuing from its checkpoint\n" << std::flush;
     } else {
       ro.force = true;  // no record: whatever is there is a run that did not finish
       if (fs::exists(checkpoint)) {
@@ -276,10 +278,6 @@ SweepResult run_sweep(const SweepOptions& opt, std::ostream& log) {
       std::lock_guard<std::mutex> lock(mutex);
       log << "[sweep] " << p.name << ": " << line << std::flush;
     };
-    if (!ro.resume_from.empty()) {
-      std::lock_guard<std::mutex> lock(mutex);
-      log << "[sweep] " << p.name << ": continuing from its checkpoint\n" << std::flush;
-    }
     const RunResult r = run_scene(scene, ro);
     if (r.interrupted) return std::nullopt;
     json rec = {{"summary", json::parse(r.summary_json)}};
