@@ -20,6 +20,7 @@
 
 #include "compare/distributed/process_group.hpp"
 #include "compare/progress.hpp"
+#include "compare/validation/runner.hpp"
 #include "sim/core/interrupt.hpp"
 
 #ifdef GRANULAR_HAVE_MPI
@@ -251,9 +252,9 @@ std::optional<Message> poll(int source) {
 }
 /// All ranks: the same task ids in the same order? (collective)
 void check_same_plan(const std::vector<FarmTask>& tasks, const ProcessGroup& g) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (const auto& t : tasks)
-    for (const char ch : t.id + "\n") h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
+  std::string ids;
+  for (const auto& t : tasks) ids += t.id + "\n";
+  const std::uint64_t h = std::stoull(validation::fnv1a_hex(ids), nullptr, 16);
   std::uint64_t root_h = h;
   check(MPI_Bcast(&root_h, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD), "MPI_Bcast");
   int differs = root_h != h ? 1 : 0, any = 0;
