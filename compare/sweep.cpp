@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "compare/distributed/process_group.hpp"
+#include "compare/json_file.hpp"
 #include "compare/distributed/task_farm.hpp"
 #include "compare/progress.hpp"
 #include "compare/run_driver.hpp"
@@ -78,18 +79,6 @@ std::string name_part(const std::string& key, const std::string& value) {
   return k + "=" + v;
 }
 
-std::optional<json> read_json(const fs::path& p) {
-  std::ifstream f(p);
-  if (!f) return std::nullopt;
-  try {
-    return json::parse(f);
-  } catch (const json::exception&) {
-    return std::nullopt;  // damaged: recomputed
-  }
-}
-
-void write_json(const fs::path& p, const json& j) { io::write_text_file_atomically(p.string(), j.dump(1) + "\n"); }
-
 json plan_json(const SweepOptions& opt, const std::vector<SweepPoint>& points) {
   json axes = json::array();
   for (const auto& a : opt.axes) axes.push_back({{"key", a.key}, {"values", a.values}});
@@ -105,7 +94,7 @@ void check_out_dir(const SweepOptions& opt, const json& plan) {
   const fs::path out(opt.out_dir);
   std::error_code ec;
   if (!fs::exists(out, ec) || fs::is_empty(out, ec) || opt.force) return;
-  const std::optional<json> old = read_json(out / "plan.json");
+  const std::optional<json> old = read_json_record(out / "plan.json");
   if (!old)
     throw std::runtime_error("--out " + opt.out_dir +
                              " is not empty and holds no sweep (plan.json): choose another directory, "
@@ -226,7 +215,7 @@ SweepResult run_sweep(const SweepOptions& opt, std::ostream& log) {
   std::vector<std::size_t> todo;
   std::mutex mutex;  // the log
   for (std::size_t i = 0; i < points.size(); ++i) {
-    std::optional<json> r = opt.force ? std::nullopt : read_json(runs / (points[i].name + ".json"));
+    std::optional<json> r = opt.force ? std::nullopt : read_json_record(runs / (points[i].name + ".json"));
     if (r && r->value("key", "") == points[i].key && r->contains("summary")) {
       records[i] = std::move(*r);
       status[i] = "cached";
@@ -239,7 +228,7 @@ SweepResult run_sweep(const SweepOptions& opt, std::ostream& log) {
     }
   }
   if (group.root()) {
-    write_json(out / "plan.json", plan);
+    write_json_record(out / "plan.json", plan);
     log << "[sweep] " << points.size() << " points (" << result.cached << " cached, " << todo.size()
         << " to run, " << opt.jobs << " at once" << (group.size > 1 ? " on each of " + std::to_string(group.size) + " ranks" : "")
         << "), output " << opt.out_dir << "\n"
@@ -305,7 +294,7 @@ SweepResult run_sweep(const SweepOptions& opt, std::ostream& log) {
     rec["code_version"] = opt.code_version;
     rec["wall_s"] = o.wall_s;
     rec["attempts"] = o.attempts;
-    write_json(runs / (p.name + ".json"), rec);
+    write_json_record(runs / (p.name + ".json"), rec);
     records[i] = std::move(rec);
     ++result.executed;
     log << "[sweep] done  " << p.name << " (" << result.executed << "/" << todo.size() << ") in " << hms(o.wall_s);
@@ -371,7 +360,7 @@ SweepResult run_sweep(const SweepOptions& opt, std::ostream& log) {
                   records[i].is_object() ? records[i].value("wall_s", NAN) : NAN);
     text << line;
   }
-  write_json(out / "sweep.json", {{"code_version", opt.code_version}, {"plan", "plan.json"},
+  write_json_record(out / "sweep.json", {{"code_version", opt.code_version}, {"plan", "plan.json"},
                                   {"scene_path", opt.scene_path}, {"points", table}});
   io::write_text_file_atomically((out / "sweep.csv").string(), csv.str());
   result.table = text.str();

@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "compare/distributed/process_group.hpp"
+#include "compare/json_file.hpp"
 #include "compare/distributed/task_farm.hpp"
 #include "compare/progress.hpp"
 #include "compare/run_driver.hpp"
@@ -32,30 +33,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-
-
-void write_atomic(const fs::path& path, const json& j) {
-  fs::create_directories(path.parent_path());
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    f << j.dump(1) << "\n";
-    if (!f) throw std::runtime_error("error writing '" + tmp.string() + "'");
-  }
-  fs::rename(tmp, path);
-}
-
-std::optional<json> read_json(const fs::path& path) {
-  std::ifstream f(path);
-  if (!f) return std::nullopt;
-  try {
-    return json::parse(f);
-  } catch (const json::exception&) {
-    return std::nullopt;  // a damaged cache entry is recomputed
-  }
-}
 
 /// Progress lines of one run (every `interval` wall seconds, on samples).
 class ProgressObserver final : public core::Observer {
@@ -406,7 +383,7 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
   for (const auto* c : selected) {
     ckey[c->name] = case_key(*c, key_of[c->name], dep_keys(*c), opt.code_version);
     if (opt.force) continue;
-    if (auto j = read_json(out / "cases" / (c->name + ".json"));
+    if (auto j = read_json_record(out / "cases" / (c->name + ".json"));
         j && j->value("key", "") == ckey[c->name] && j->value("status", "") != "ERROR") {
       CaseResult r = case_result_from_json(*j);
       r.cached = true;
@@ -446,7 +423,7 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
   for (const auto& k : job_order) {
     const bool state_there = fs::exists(kept_run_dir(out, k) / "checkpoint.h5");
     if (!opt.force && (!jobs_by_key[k].keep_state || state_there)) {
-      if (auto j = read_json(out / "runs" / (k + ".json")); j && !j->contains("error")) {
+      if (auto j = read_json_record(out / "runs" / (k + ".json")); j && !j->contains("error")) {
         records[k] = std::move(*j);
         continue;
       }
@@ -550,7 +527,7 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
     rec["code_version"] = opt.code_version;
     rec["wall_s"] = o.wall_s;
     try {
-      write_atomic(out / "runs" / (job.key + ".json"), rec);
+      write_json_record(out / "runs" / (job.key + ".json"), rec);
     } catch (const std::exception& e) {
       log << "[validate] warning: " << e.what() << "\n";
     }
@@ -585,7 +562,7 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
     if (c == by_name.end()) return {};
     auto rec = records.find(key_of[name]);
     if (rec == records.end()) {
-      if (auto j = read_json(out / "runs" / (key_of[name] + ".json"))) rec = records.emplace(key_of[name], *j).first;
+      if (auto j = read_json_record(out / "runs" / (key_of[name] + ".json"))) rec = records.emplace(key_of[name], *j).first;
       else return {c->second, nullptr};
     }
     return {c->second, &rec->second};
@@ -613,7 +590,7 @@ SuiteResult run_suite(const SuiteOptions& opt, std::ostream& log) {
     }
     CaseResult r = evaluate_case(*c, *own.record, lookup);
     r.run = key_of[c->name];
-    write_atomic(out / "cases" / (c->name + ".json"), case_result_json(*c, r, ckey[c->name], *own.record));
+    write_json_record(out / "cases" / (c->name + ".json"), case_result_json(*c, r, ckey[c->name], *own.record));
     result.cases.push_back(r);
   }
   result.wall_s = seconds_since(t0);
