@@ -79,7 +79,9 @@ void validate(const ValidateArgs& a) {
   ro.figure_script =
       a.no_figures ? "" : resource_root() + "/compare/report/make_figures.py";
   ro.code_version = code_version();
-  ro.suite = suite;
+  // --only without a suite flag takes its cases from every suite: the title says so.
+  const bool suite_flag = a.quick || a.full || a.all || a.bounded;
+  ro.suite = a.only.empty() || suite_flag ? suite + " suite" : "selected cases";
   ro.command_line = a.command_line;
   const std::string report = val::write_report(r, ro, std::cerr);
   std::cout << "report: " << report << "\n" << std::flush;
@@ -111,8 +113,12 @@ void add_validate_command(CLI::App& app) {
   add_many_runs_options(*cmd, args->jobs, args->progress, args->rank_timeout);
   cmd->callback([args] {
     std::string c = "granular validate";
-    c += args->full ? " --full" : args->all ? " --all" : args->bounded ? " --bounded" : " --quick";
-    for (const auto& n : args->only) c += " --only " + n;
+    const bool suite_flag = args->quick || args->full || args->all || args->bounded;
+    if (suite_flag || args->only.empty())
+      c += args->full ? " --full" : args->all ? " --all" : args->bounded ? " --bounded" : " --quick";
+    if (!args->only.empty()) c += " --only";
+    for (const auto& n : args->only) c += " " + n;
+    if (args->cases != resource_root() + "/data/validation") c += " --cases " + args->cases;
     if (!args->out.empty()) c += " --out " + args->out;
     if (args->jobs != 1) c += " --jobs " + std::to_string(args->jobs);
     if (args->force) c += " --force";

@@ -188,11 +188,14 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
   const std::time_t now = std::time(nullptr);
   char date[64];
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
-  const bool bounded_suite = opt.suite == "bounded";
+  const bool bounded_suite =
+      !selected.empty() && std::all_of(selected.begin(), selected.end(), [](const ValidationCase* c) {
+        return c->suite == "bounded";
+      });
   const bool with_dem = std::any_of(selected.begin(), selected.end(), [](const ValidationCase* c) {
     return c->scene.resolved.engine == core::EngineKind::kDem;
   });
-  md << "# Validation report: " << opt.suite << " suite\n\n"
+  md << "# Validation report: " << opt.suite << "\n\n"
      << (bounded_suite ? "Reproduction of Sec. IV A of " : "Reproduction of Sec. III of ")
      << "Zamankhan et al., \"Fine structures in sheared granular flows\", PRE 66, 021303 (2002): "
      << (bounded_suite ? "shear between two rough walls of wall particles"

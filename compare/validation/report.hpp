@@ -18,7 +18,7 @@ struct ReportOptions {
   std::string figure_script;          ///< path of make_figures.py ("" = no figures)
   std::string python = "/usr/bin/python3";
   std::string code_version;
-  std::string suite;                  ///< for the title
+  std::string suite;                  ///< for the title: "quick suite", "selected cases", ...
   std::string command_line;           ///< recorded in the report
 };
 

@@ -1,6 +1,8 @@
-# granular sweep on one process: stopped and continued, tables, refusals (pytest, Debian's python3).
+# granular sweep on one process: stopped and continued, tables, refusals; the report of a
+# validate --only selection (pytest, Debian's python3).
 add_test(NAME sweep_pytest
   COMMAND /usr/bin/python3 -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/test_validate_report.py
           --granular $<TARGET_FILE:granular> -q -p no:cacheprovider)
 set_tests_properties(sweep_pytest PROPERTIES LABELS regression TIMEOUT 300
   ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
