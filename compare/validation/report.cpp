@@ -249,11 +249,13 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
   if (listed == 0) md << "(no case of this suite compares with a number of the paper)\n";
 
   // T* against the paper's own theory curve, for every T* case of a smooth sheared scene.
-  md << "\nT* against the paper's kinetic-theory curve (Eq. 15 taken as LSJC with the paper's g_c, "
+  // The section is left out when no case has such a row (a DEM-only or bounded selection).
+  std::ostringstream rows;
+  const auto intro = "\nT* against the paper's kinetic-theory curve (Eq. 15 taken as LSJC with the paper's g_c, "
         "phi_m = 0.65, and e = e0; THEORY.md 1.2.1). The paper reports simulations above this curve "
         "at high phi; for the e(Vn) law the toolkit is above it at every phi, because the effective "
-        "restitution of the collisions is well above e0 (the effective e is listed):\n\n";
-  md << "| case | phi | measured T* | paper's curve | difference | e_eff of the e(Vn) law |\n|---|---|---|---|---|---|\n";
+        "restitution of the collisions is well above e0 (the effective e is listed):\n\n"
+      "| case | phi | measured T* | paper's curve | difference | e_eff of the e(Vn) law |\n|---|---|---|---|---|---|\n";
   for (const auto& r : result.cases) {
     const ValidationCase* c = by_name.count(r.name) ? by_name[r.name] : nullptr;
     if (!c || r.observable != "T_star" || !std::isfinite(r.measured.value)) continue;
@@ -264,13 +266,14 @@ std::string write_report(const SuiteResult& result, const ReportOptions& opt, st
       const RestitutionLaw law = restitution_law(c->scene.resolved);
       const double paper = predict_shear("lsjc", phi, law, "seed", kNaN, true).t_star;
       const double e_eff = theory_restitution(law, r.measured.value);
-      md << "| " << r.name << " | " << phi << " | " << f(r.measured.value) << " | " << f(paper) << " | "
+      rows << "| " << r.name << " | " << phi << " | " << f(r.measured.value) << " | " << f(paper) << " | "
          << (r.measured.value >= paper ? "+" : "") << f(100.0 * (r.measured.value / paper - 1.0), 3) << "% | "
          << (law.velocity_dependent ? f(e_eff, 4) : "constant e = " + f(law.e0)) << " |\n";
     } catch (const std::exception& e) {
-      md << "| " << r.name << " | " << phi << " | " << f(r.measured.value) << " | error: " << e.what() << " | | |\n";
+      rows << "| " << r.name << " | " << phi << " | " << f(r.measured.value) << " | error: " << e.what() << " | | |\n";
     }
   }
+  if (!rows.str().empty()) md << intro << rows.str();
 
   // Ratios claimed by the paper (case references: smooth/rough, e(Vn)/constant e).
   bool header = false;
