@@ -10,6 +10,7 @@ repeats="${2:-3}"
 strain="${3:-10}"
 py=/usr/bin/python3
 tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
 printf "%-6s %14s %14s %10s %10s\n" phi collisions/s events/s crossings T*
 for phi in 0.20 0.40 0.56; do
   for r in $(seq "$repeats"); do

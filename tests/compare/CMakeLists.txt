@@ -6,7 +6,7 @@ granular_add_test(restart_test SOURCES restart_test.cpp LIBS granular_compare gr
 
 # CLI: bad input exits non-zero, names the key, and writes nothing.
 add_test(NAME cli_bad_input_writes_nothing
-  COMMAND bash -c "out=$(mktemp -d)/never; ! $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --set collision.e0=1.5 --out $out 2>err.txt && grep -q collision.e0 err.txt && test ! -e $out")
+  COMMAND bash -c "t=$(mktemp -d) && trap \"rm -rf $t\" EXIT && out=$t/never; ! $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --set collision.e0=1.5 --out $out 2>err.txt && grep -q collision.e0 err.txt && test ! -e $out")
 set_tests_properties(cli_bad_input_writes_nothing PROPERTIES LABELS unit)
 add_test(NAME cli_run_tiny_scene
   COMMAND bash -c "$<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --set particles.count=300 --set run.duration_strain=2 --set run.equilibration_strain=1 --quiet | grep -q T_star")
@@ -31,18 +31,18 @@ set_tests_properties(cli_signal_resume PROPERTIES LABELS regression TIMEOUT 300)
 
 # The code version comes from git only when the source tree is its own checkout.
 add_test(NAME code_version_only_from_own_checkout
-  COMMAND bash -c "d=$(mktemp -d) && ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}/compare -DOUT=$d/v.cpp -P ${PROJECT_SOURCE_DIR}/compare/cli/version.cmake && grep -q unknown $d/v.cpp && ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}/compare -DFALLBACK=1.2.3 -DOUT=$d/w.cpp -P ${PROJECT_SOURCE_DIR}/compare/cli/version.cmake && grep -q 1.2.3 $d/w.cpp")
+  COMMAND bash -c "d=$(mktemp -d) && trap \"rm -rf $d\" EXIT && ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}/compare -DOUT=$d/v.cpp -P ${PROJECT_SOURCE_DIR}/compare/cli/version.cmake && grep -q unknown $d/v.cpp && ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}/compare -DFALLBACK=1.2.3 -DOUT=$d/w.cpp -P ${PROJECT_SOURCE_DIR}/compare/cli/version.cmake && grep -q 1.2.3 $d/w.cpp")
 set_tests_properties(code_version_only_from_own_checkout PROPERTIES LABELS unit)
 
 # `--set k=v SCENE` leaves SCENE to the positional argument; --quiet with --out prints nothing.
 add_test(NAME cli_set_before_scene_and_quiet
-  COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:granular> run --set particles.count=300 --set run.duration_strain=1 --set run.equilibration_strain=0.5 ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --out $d/o --quiet > $d/stdout && test ! -s $d/stdout && grep -q T_star $d/o/summary.json")
+  COMMAND bash -c "d=$(mktemp -d) && trap \"rm -rf $d\" EXIT && $<TARGET_FILE:granular> run --set particles.count=300 --set run.duration_strain=1 --set run.equilibration_strain=0.5 ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --out $d/o --quiet > $d/stdout && test ! -s $d/stdout && grep -q T_star $d/o/summary.json")
 set_tests_properties(cli_set_before_scene_and_quiet PROPERTIES LABELS unit)
 
 # --resume takes its scene from the checkpoint: a SCENE file beside it, or --set of a key that
 # fixes the physics, is refused before anything runs.
 add_test(NAME cli_resume_refuses_contradictions
-  COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --set particles.count=300 --set run.duration_strain=1 --set run.equilibration_strain=0.5 --out $d/a --quiet && ! $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --resume $d/a/checkpoint.h5 2>$d/e1 && grep -q 'not both' $d/e1 && ! $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --set particles.count=500 --set run.duration_strain=2 2>$d/e2 && grep -q 'particles.count' $d/e2 && ! $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --out $d/a 2>$d/e3 && grep -q 'checkpoint' $d/e3 && $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --set run.duration_strain=2 --out $d/a --quiet && test -e $d/a/trajectory_part2.h5")
+  COMMAND bash -c "d=$(mktemp -d) && trap \"rm -rf $d\" EXIT && $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --set particles.count=300 --set run.duration_strain=1 --set run.equilibration_strain=0.5 --out $d/a --quiet && ! $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/default.toml --resume $d/a/checkpoint.h5 2>$d/e1 && grep -q 'not both' $d/e1 && ! $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --set particles.count=500 --set run.duration_strain=2 2>$d/e2 && grep -q 'particles.count' $d/e2 && ! $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --out $d/a 2>$d/e3 && grep -q 'checkpoint' $d/e3 && $<TARGET_FILE:granular> run --resume $d/a/checkpoint.h5 --set run.duration_strain=2 --out $d/a --quiet && test -e $d/a/trajectory_part2.h5")
 set_tests_properties(cli_resume_refuses_contradictions PROPERTIES LABELS unit)
 
 # Progress lines show T* during equilibration (it read 0 before production).
@@ -54,7 +54,7 @@ granular_add_test(bounded_analysis_test SOURCES bounded_analysis_test.cpp
 
 # analyze msd between walls: the tracers are the central slab by default.
 add_test(NAME cli_analyze_bounded_msd_tracers
-  COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/bounded_fig10.toml --set particles.count=1500 --set run.equilibration_strain=0 --set run.duration_strain=10 --set output.snapshot_interval_strain=0.5 --out $d/r --quiet > /dev/null && $<TARGET_FILE:granular> analyze $d/r/trajectory.h5 msd --json > $d/m.json && grep -q '\"tracer_slab\": 0.1' $d/m.json && $<TARGET_FILE:granular> analyze $d/r/trajectory.h5 msd --tracer-slab 0 --json > $d/a.json && ! grep -q tracer_slab $d/a.json")
+  COMMAND bash -c "d=$(mktemp -d) && trap \"rm -rf $d\" EXIT && $<TARGET_FILE:granular> run ${PROJECT_SOURCE_DIR}/data/scenes/bounded_fig10.toml --set particles.count=1500 --set run.equilibration_strain=0 --set run.duration_strain=10 --set output.snapshot_interval_strain=0.5 --out $d/r --quiet > /dev/null && $<TARGET_FILE:granular> analyze $d/r/trajectory.h5 msd --json > $d/m.json && grep -q '\"tracer_slab\": 0.1' $d/m.json && $<TARGET_FILE:granular> analyze $d/r/trajectory.h5 msd --tracer-slab 0 --json > $d/a.json && ! grep -q tracer_slab $d/a.json")
 set_tests_properties(cli_analyze_bounded_msd_tracers PROPERTIES LABELS regression TIMEOUT 120)
 granular_add_test(handover_test SOURCES handover_test.cpp
   LIBS granular_compare granular::io LABELS regression)
