@@ -13,8 +13,8 @@
 #include <stdexcept>
 
 #include "compare/distributed/process_group.hpp"
-#include "compare/json_file.hpp"
 #include "compare/distributed/task_farm.hpp"
+#include "compare/json_file.hpp"
 #include "compare/progress.hpp"
 #include "compare/run_driver.hpp"
 #include "compare/validation/runner.hpp"
@@ -361,7 +361,7 @@ SweepResult run_sweep(const SweepOptions& opt, std::ostream& log) {
     text << line;
   }
   write_json_record(out / "sweep.json", {{"code_version", opt.code_version}, {"plan", "plan.json"},
-                                  {"scene_path", opt.scene_path}, {"points", table}});
+                                         {"scene_path", opt.scene_path}, {"points", table}});
   io::write_text_file_atomically((out / "sweep.csv").string(), csv.str());
   result.table = text.str();
   return result;

@@ -18,8 +18,8 @@
 #include <sstream>
 
 #include "compare/distributed/process_group.hpp"
-#include "compare/json_file.hpp"
 #include "compare/distributed/task_farm.hpp"
+#include "compare/json_file.hpp"
 #include "compare/progress.hpp"
 #include "compare/run_driver.hpp"
 #include "compare/validation/references.hpp"
