@@ -461,7 +461,9 @@ def main(out):
 
     contact_force_figure(out, save)  # Fig. 8 (the contact laws), in every report
     cluster_figure(runs, save)  # Fig. 9 (DEM runs)
-    if not runs:  # a bounded suite alone: no Sec. III figures of theory curves without runs
+    # The unbounded DEM runs (Fig. 9) take no part in the hard-sphere figures of Sec. III.
+    runs = {k: r for k, r in runs.items() if r.get("scene_info", {}).get("engine") != "dem"}
+    if not runs:  # no hard-sphere runs: no Sec. III figures of theory curves without runs
         bounded_figures(bounded, save)
         print("make_figures: wrote", ", ".join(made))
         return 0
