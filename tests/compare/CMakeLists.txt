@@ -73,3 +73,9 @@ target_compile_definitions(error_bars_test PRIVATE GRANULAR_SOURCE_DIR="${PROJEC
 # The run scheduler of validate and sweep (issue 15): the one-process path; the MPI path below.
 granular_add_test(task_farm_test SOURCES task_farm_test.cpp LIBS granular_compare LABELS unit)
 target_compile_definitions(task_farm_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The report's figure script on synthetic run records (pytest, Debian's python3 with matplotlib).
+add_test(NAME report_figures_pytest
+  COMMAND /usr/bin/python3 -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/test_make_figures.py -q -p no:cacheprovider)
+set_tests_properties(report_figures_pytest PROPERTIES LABELS regression TIMEOUT 120
+  ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
