@@ -35,6 +35,8 @@ struct ValidateArgs {
   double progress = 30.0;
   double rank_timeout = 120.0;
   std::string command_line;
+  /// A suite was named (else --only picks its cases from every suite).
+  [[nodiscard]] bool suite_flag() const { return quick || full || all || bounded; }
 };
 
 void validate(const ValidateArgs& a) {
@@ -80,8 +82,7 @@ void validate(const ValidateArgs& a) {
       a.no_figures ? "" : resource_root() + "/compare/report/make_figures.py";
   ro.code_version = code_version();
   // --only without a suite flag takes its cases from every suite: the title says so.
-  const bool suite_flag = a.quick || a.full || a.all || a.bounded;
-  ro.suite = a.only.empty() || suite_flag ? suite + " suite" : "selected cases";
+  ro.suite = a.only.empty() || a.suite_flag() ? suite + " suite" : "selected cases";
   ro.command_line = a.command_line;
   const std::string report = val::write_report(r, ro, std::cerr);
   std::cout << "report: " << report << "\n" << std::flush;
@@ -113,8 +114,7 @@ void add_validate_command(CLI::App& app) {
   add_many_runs_options(*cmd, args->jobs, args->progress, args->rank_timeout);
   cmd->callback([args] {
     std::string c = "granular validate";
-    const bool suite_flag = args->quick || args->full || args->all || args->bounded;
-    if (suite_flag || args->only.empty())
+    if (args->suite_flag() || args->only.empty())
       c += args->full ? " --full" : args->all ? " --all" : args->bounded ? " --bounded" : " --quick";
     if (!args->only.empty()) c += " --only";
     for (const auto& n : args->only) c += " " + n;
