@@ -18,6 +18,12 @@ option(GRANULAR_SANITIZERS "Build with AddressSanitizer + UndefinedBehaviorSanit
 option(GRANULAR_WARNINGS_AS_ERRORS "Treat warnings as errors" OFF)
 option(GRANULAR_NATIVE "Compile with -march=native (never required)" OFF)
 option(GRANULAR_PYTHON "Build the Python module granular (pybind11)" ON)
+# Extra flags for the libraries whose loops the unit tests spend their time in: sim/core (packings,
+# observables) and the two engines. The asan preset builds the rest (theory, I/O, compare, the
+# tests themselves) at -O0, where GCC's ASan+UBSan instrumentation compiles 2-5x faster than at
+# -O1, and these at -O1, where the tests that quench packings, run the engines or analyse
+# 10^4-particle states run 5-80x faster than at -O0.
+set(GRANULAR_HOT_FLAGS "" CACHE STRING "Extra compile flags for sim/core, sim/edmd and sim/dem (the asan preset: -O1)")
 set(GRANULAR_VERSION "" CACHE STRING
     "Code version recorded in outputs when the source tree is not its own git checkout")
 

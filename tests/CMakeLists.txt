@@ -1,4 +1,11 @@
 include(GoogleTest)
+# granular_unit_tests: every executable that holds tests labelled `unit`, and the program the
+# labelled shell tests run. The sanitizer stage of CI builds this target only (the `asan` build
+# preset); the executables it leaves out register a `<name>_NOT_BUILT` test without labels,
+# which the label filter of the `asan` test preset skips.
+add_custom_target(granular_unit_tests)
+add_dependencies(granular_unit_tests granular)
+
 # granular_add_test(<name> SOURCES ... LIBS ... LABELS ...)
 # Labels: unit | regression | validation | slow. The default test preset excludes `slow`.
 function(granular_add_test name)
@@ -7,6 +14,9 @@ function(granular_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main granular_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  if("unit" IN_LIST T_LABELS)
+    add_dependencies(granular_unit_tests ${name})
+  endif()
 endfunction()
 
 add_subdirectory(core)

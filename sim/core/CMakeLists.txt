@@ -24,5 +24,6 @@ add_library(granular::core ALIAS granular_core)
 target_include_directories(granular_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/granular>)
 target_link_libraries(granular_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:granular_warnings> Boost::headers GSL::gsl)
+target_compile_options(granular_core PRIVATE ${GRANULAR_HOT_FLAGS})
 
 granular_pic_twin(granular_core)

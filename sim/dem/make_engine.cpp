@@ -1,58 +1,17 @@
 /// @file make_engine.cpp
-/// The one place where the scene's DEM choices become template parameters. Supported
-/// instantiations: {LinearNormal, HertzNormal, HertzRestitutionNormal} x {NoTangential, ViscousCoulomb,
-/// ImpactViscousCoulomb, MindlinSpring}; the integrator is chosen at run time (per step, not
-/// per pair).
+/// The scene's DEM choices become engine settings here, and the normal law picks one of the
+/// builders of engine_builders.hpp (each compiled in its own file).
 #include "sim/dem/make_engine.hpp"
 
 #include <cmath>
-#include <type_traits>
 
 #include "sim/core/error.hpp"
 #include "sim/core/walls.hpp"
-#include "sim/dem/engine_impl.hpp"
+#include "sim/dem/engine_builders.hpp"
 #include "sim/dem/initial_state.hpp"
 
 namespace granular::dem {
 namespace {
-
-using namespace contact;
-
-/// The normal law of a grain against an immovable body: reduced mass m (not m/2) where the law
-/// uses it, and the Hertz stiffness of the contact's geometry, K_n ~ sqrt(R_eff) with R_eff =
-/// sigma sigma_w / (2 (sigma + sigma_w)) against a wall particle (sigma_w = sigma: the grains'
-/// own K_n) and sigma/2 against the flat backstop (sqrt(2) K_n). The same material on both
-/// sides; the linear law's k_n is a per-contact constant and stays.
-template <class Normal>
-Normal against_wall(Normal law, double r_eff_ratio) {
-  if constexpr (!std::is_same_v<Normal, LinearNormal>) law.kn *= std::sqrt(r_eff_ratio);
-  if constexpr (std::is_same_v<Normal, HertzRestitutionNormal>) law.reduced_mass = 1.0;
-  return law;
-}
-
-template <class Normal, class Tangential>
-std::unique_ptr<core::Engine> build(const Normal& normal, const Tangential& tangential,
-                                    const ReducedLaws& laws, const EngineSettings& set,
-                                    const core::ParticleState& state) {
-  using M = ContactModel<Normal, Tangential>;
-  const double sw = set.walls.empty() ? 1.0 : set.walls.front().diameter;
-  const M site{against_wall(normal, 2.0 * sw / (1.0 + sw)), tangential};
-  const M plane{against_wall(normal, 2.0), tangential};
-  return std::make_unique<Engine<M>>(M{normal, tangential}, site, plane, laws, set, state);
-}
-
-template <class Normal>
-std::unique_ptr<core::Engine> with_tangential(const Normal& normal, const ReducedLaws& laws,
-                                              const EngineSettings& set,
-                                              const core::ParticleState& state) {
-  switch (laws.tangential_kind) {
-    case TangentialKind::kNone: return build(normal, NoTangential{}, laws, set, state);
-    case TangentialKind::kViscousCoulomb: return build(normal, laws.viscous, laws, set, state);
-    case TangentialKind::kEq20: return build(normal, laws.eq20, laws, set, state);
-    case TangentialKind::kMindlin: return build(normal, laws.mindlin, laws, set, state);
-  }
-  throw core::SceneError("dem.tangential_model", "?", "unknown");
-}
 
 /// Characteristic impact speed (reduced): twice the largest peculiar speed, at least 5 sigma
 /// gamma_dot (dense sheared flows reach T* ~ 1), floor 1e-3.
@@ -115,10 +74,9 @@ std::unique_ptr<core::Engine> make_engine(const core::Scene& scene,
   const double si = scene.output.sample_interval / u.time;
   if (si > 0.0 && !set.adaptive && si > set.dt) set.dt = si / std::ceil(si / set.dt - 1e-9);
   switch (laws.normal_kind) {
-    case NormalKind::kLinear: return with_tangential(laws.linear, laws, set, state);
-    case NormalKind::kHertz: return with_tangential(laws.hertz, laws, set, state);
-    case NormalKind::kHertzRestitution:
-      return with_tangential(laws.hertz_restitution, laws, set, state);
+    case NormalKind::kLinear: return build_linear(laws, set, state);
+    case NormalKind::kHertz: return build_hertz(laws, set, state);
+    case NormalKind::kHertzRestitution: return build_hertz_restitution(laws, set, state);
   }
   throw core::SceneError("dem.normal_model", "?", "unknown");
 }

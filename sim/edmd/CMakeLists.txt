@@ -15,4 +15,6 @@ set_source_files_properties(engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-err
 set_source_files_properties(scan_kernel.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 
+target_compile_options(granular_edmd PRIVATE ${GRANULAR_HOT_FLAGS})
+
 granular_pic_twin(granular_edmd)
