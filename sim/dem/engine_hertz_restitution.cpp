@@ -4,8 +4,9 @@
 
 namespace granular::dem {
 
-std::unique_ptr<core::Engine> build_hertz_restitution(const ReducedLaws& laws, const EngineSettings& set,
-                                          const core::ParticleState& state) {
+std::unique_ptr<core::Engine> build_hertz_restitution(const ReducedLaws& laws,
+                                                      const EngineSettings& set,
+                                                      const core::ParticleState& state) {
   return builders::with_tangential(laws.hertz_restitution, laws, set, state);
 }
 

@@ -5,7 +5,7 @@
 namespace granular::dem {
 
 std::unique_ptr<core::Engine> build_linear(const ReducedLaws& laws, const EngineSettings& set,
-                                          const core::ParticleState& state) {
+                                           const core::ParticleState& state) {
   return builders::with_tangential(laws.linear, laws, set, state);
 }
 
