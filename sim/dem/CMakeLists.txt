@@ -20,3 +20,11 @@ target_link_libraries(granular_dem PUBLIC granular_core
 target_compile_options(granular_dem PRIVATE ${GRANULAR_HOT_FLAGS})
 
 granular_pic_twin(granular_dem)
+
+# The engines' force loops (contact/verlet_contact.hpp): square roots without errno, so that four
+# of them become one vector instruction, and selects without FP-trap semantics (the project
+# never reads errno and enables no trap; results are unchanged). -Wno-psabi: the kernel's 32-byte
+# vectors are passed only between always-inlined functions, so GCC's note that their calling
+# convention differs without AVX never applies.
+set_source_files_properties(engine_linear.cpp engine_hertz.cpp engine_hertz_restitution.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-Wno-psabi")

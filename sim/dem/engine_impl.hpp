@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "sim/core/error.hpp"
 #include "sim/core/interrupt.hpp"
 #include "sim/dem/contact/contact_model.hpp"
+#include "sim/dem/contact/verlet_contact.hpp"
 #include "sim/dem/dopri5.hpp"
 #include "sim/dem/engine.hpp"
 #include "sim/dem/model_params.hpp"
@@ -42,6 +44,31 @@ struct EngineSettings {
   bool top_loaded = false;
   double top_mass = 1.0, top_load = 0.0, spring_constant = 0.0;
 };
+
+/// Velocity Verlet's force loop: the pairwise loop over the shortlist (force_job: Eigen
+/// vectors, one contact after another) or verlet_rows (the touching pairs first, then four
+/// contacts at a time, portable or AVX2). Models with a tangential force (spin) run
+/// verlet_rows with AVX2 where the CPU has it (1.4-1.5x the pairwise loop's speed with Mindlin
+/// springs, benchmarks/README.md), else the pairwise loop: without AVX2 the four lanes cost
+/// more than they save, and so does verlet_rows' chunking for smooth spheres, whose contacts are
+/// cheap. The environment variable GRANULAR_DEM_KERNEL = pairwise, portable or avx2 chooses (for
+/// tests and benchmarks): all three run the same trajectory bit for bit (tests/dem).
+enum class ForceKernel { kPairwise, kPortable, kAvx2 };
+[[nodiscard]] inline ForceKernel force_kernel_from_env(bool with_spin) {
+  const bool avx2 = contact::verlet_lanes_avx2_available();
+  const char* env = std::getenv("GRANULAR_DEM_KERNEL");
+  if (env == nullptr || *env == '\0')
+    return with_spin && avx2 ? ForceKernel::kAvx2 : ForceKernel::kPairwise;
+  const std::string v(env);
+  if (v == "pairwise") return ForceKernel::kPairwise;
+  if (v == "portable") return ForceKernel::kPortable;
+  if (v == "avx2") {
+    if (!avx2)
+      throw core::SceneError("GRANULAR_DEM_KERNEL", v, "pairwise or portable (this CPU has no AVX2)");
+    return ForceKernel::kAvx2;
+  }
+  throw core::SceneError("GRANULAR_DEM_KERNEL", v, "pairwise, portable or avx2");
+}
 
 /// The listed pairs of one thread's rows that were closer than 1 + margin when it was built
 /// (touching, or nearly), in list order, as offsets per row and indices into the list. While the
@@ -92,6 +119,9 @@ class Engine final : public DemEngine {
          const ReducedLaws& laws, const EngineSettings& settings, const core::ParticleState& state)
       : model_(model), site_model_(site_model), plane_model_(plane_model), laws_(laws),
         set_(settings), team_(std::make_unique<ThreadTeam>(settings.threads)) {
+    const ForceKernel k = force_kernel_from_env(kSpin);
+    compact_ = k != ForceKernel::kPairwise;
+    lanes_avx2_ = k == ForceKernel::kAvx2;
     load_state(state);
   }
 
@@ -735,6 +765,8 @@ class Engine final : public DemEngine {
     bounds_[static_cast<std::size_t>(t)] = n_;
     buffers_.resize(static_cast<std::size_t>(t > 1 ? t : 0));
     shortlists_.resize(static_cast<std::size_t>(t));
+    while (lane_scratch_.size() < static_cast<std::size_t>(t))
+      lane_scratch_.push_back(std::make_unique<LaneScratch>());
     x_short_ref_.resize(3 * n_);
     short_valid_ = false;  // the shortlists index the list
     for (auto& b : buffers_) b.assign(6 * n_, 0.0);
@@ -831,6 +863,13 @@ class Engine final : public DemEngine {
     const std::int32_t* partner = list_.partner.data();
     const std::uint8_t* image = list_.image.data();
     const Shortlist& sl = shortlists_[static_cast<std::size_t>(tid)];
+    if constexpr (M == contact::SpringMode::kStep && kShort && !kVirial) {
+      if (compact_) {
+        verlet_rows(tid, sh, t, y, out_f, out_t, dt, st);
+        sum_buffers(tid, f, tq);
+        return;
+      }
+    }
     for (std::size_t i = r0; i < r1; ++i) {
       const double xi_ = px[i], yi = py[i], zi = pz[i];
       double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
@@ -934,11 +973,17 @@ class Engine final : public DemEngine {
         tz[i] += tzi;
       }
     }
+    sum_buffers(tid, f, tq);
+  }
+
+  /// The end of force_job on several threads: a barrier, then each member sums the thread
+  /// buffers for its own particles (particle_range), in thread order (fixed): reproducible for
+  /// a fixed count, and the member's Verlet kick that follows needs no barrier.
+  void sum_buffers(int tid, double* f, double* tq) {
+    const std::size_t n = n_;
+    const int nt = set_.threads;
     if (nt > 1) {
       team_->sync();
-      // Each member sums the thread buffers for its own particles (particle_range), in
-      // thread order (fixed): reproducible for a fixed count, and the member's Verlet kick
-      // that follows needs no barrier.
       // Buffer by buffer (contiguous, vectorised loops), the same sums as 0 + b_0 + b_1 + ...
       const auto [a, b] = particle_range(tid);
       for (std::size_t comp = 0; comp < (kSpin ? 6u : 3u); ++comp) {
@@ -951,6 +996,154 @@ class Engine final : public DemEngine {
         }
       }
     }
+  }
+
+  /// force_job's rows for a velocity Verlet step on the member's shortlist (kStep, kShort).
+  /// In a dense packing most shortlisted pairs do not touch (about 6 per grain against 1.6
+  /// contacts at phi = 0.586), so the shortlist goes by in chunks: the distances of a chunk's
+  /// pairs first, the touching ones kept in order (no branch on a test that is true a quarter
+  /// of the time); then those contacts four at a time (verlet_contact.hpp); then their forces
+  /// applied in list order as the pairwise loop does: the same sums in the same order, the
+  /// history updated, and a row's wall contacts and weight after its pairs.
+  void verlet_rows(int tid, const ImageShifts& sh, double t, const double* y, double* fo,
+                   double* to, double dt, ForceStats& st) {
+    constexpr int kChunk = LaneScratch::kChunk;
+    const std::size_t n = n_;
+    const std::size_t np = list_.pairs();
+    double* xi_store = const_cast<double*>(y) + 9 * n;
+    const std::size_t r0 = bounds_[static_cast<std::size_t>(tid)];
+    const std::size_t r1 = bounds_[static_cast<std::size_t>(tid) + 1];
+    const double *px = y, *py = y + n, *pz = y + 2 * n;
+    const double *pvx = y + 3 * n, *pvy = y + 4 * n, *pvz = y + 5 * n;
+    const double *pwx = y + 6 * n, *pwy = y + 7 * n, *pwz = y + 8 * n;
+    double *fx = fo, *fy = fo + n, *fz = fo + 2 * n;
+    double *tx = to, *ty = to + n, *tz = to + 2 * n;
+    const std::int32_t* partner = list_.partner.data();
+    const std::uint8_t* image = list_.image.data();
+    const Shortlist& sl = shortlists_[static_cast<std::size_t>(tid)];
+    const std::int64_t* off = sl.offsets.data();  // relative to row r0
+    const std::int64_t total = off[r1 - r0];
+    LaneScratch& ls = *lane_scratch_[static_cast<std::size_t>(tid)];
+    auto& in = ls.in;
+    auto& out = ls.out;
+    double acc[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};  // the open row's own sums
+    auto finish_row = [&](std::size_t i) {
+      if (bounded_) {
+        double fw[3] = {gravity_[0], gravity_[1], gravity_[2]}, tw[3] = {0.0, 0.0, 0.0};
+        wall_forces<contact::SpringMode::kStep>(i, t, y, nullptr, dt, st, fw, tw);
+        for (int d = 0; d < 3; ++d) {
+          acc[d] += fw[d];
+          acc[3 + d] += tw[d];
+        }
+      }
+      fx[i] += acc[0];
+      fy[i] += acc[1];
+      fz[i] += acc[2];
+      if constexpr (kSpin) {
+        tx[i] += acc[3];
+        ty[i] += acc[4];
+        tz[i] += acc[5];
+      }
+      for (double& a : acc) a = 0.0;
+    };
+    std::size_t row = r0, open = r0;  // the row of the next shortlisted pair; the open row
+    for (std::int64_t q0 = 0; q0 < total; q0 += kChunk) {
+      const std::int64_t qe = std::min(total, q0 + kChunk);
+      int m = 0;
+      for (std::int64_t q = q0; q < qe; ++q) {
+        while (off[row - r0 + 1] <= q) ++row;
+        const auto p = static_cast<std::size_t>(sl.pairs[static_cast<std::size_t>(q)]);
+        const auto j = static_cast<std::size_t>(partner[p]);
+        const int c = image[p];
+        const double dx = px[j] + sh.x[c] - px[row];
+        const double dy = py[j] + sh.y[c] - py[row];
+        const double dz = pz[j] + sh.z[c] - pz[row];
+        const bool apart = dx * dx + dy * dy + dz * dz >= 1.0;
+        ls.p[m] = p;
+        ls.i[m] = row;
+        ls.j[m] = j;
+        ls.c[m] = c;
+        in.dx[m] = dx;
+        in.dy[m] = dy;
+        in.dz[m] = dz;
+        m += apart ? 0 : 1;
+        if (apart & (active_[p] != 0)) {  // a contact that ended (rare)
+          active_[p] = 0;
+          if constexpr (kSpring)
+            for (std::size_t d = 0; d < 3; ++d) xi_store[d * np + p] = 0.0;
+        }
+      }
+      bool fresh = false;  // a new contact in the chunk
+      for (int k = 0; k < m; ++k) {
+        const std::size_t i = ls.i[k], j = ls.j[k], p = ls.p[k];
+        const int c = ls.c[k];
+        in.vx[k] = pvx[i] - pvx[j] - sh.vx[c];
+        in.vy[k] = pvy[i] - pvy[j];
+        in.vz[k] = pvz[i] - pvz[j];
+        if constexpr (kSpin) {
+          in.wx[k] = pwx[i] + pwx[j];
+          in.wy[k] = pwy[i] + pwy[j];
+          in.wz[k] = pwz[i] + pwz[j];
+        }
+        if constexpr (kSpring) {
+          in.sx[k] = xi_store[p];
+          in.sy[k] = xi_store[np + p];
+          in.sz[k] = xi_store[2 * np + p];
+        }
+        const bool was = active_[p] != 0;
+        in.g[k] = was ? damping_[p] : 0.0;  // a new contact's: from its impact speed, below
+        fresh |= !was;
+      }
+      const int padded = (m + 3) & ~3;
+      for (int k = m; k < padded; ++k) {  // touching dummies, ignored
+        in.dx[k] = 0.5;
+        in.dy[k] = in.dz[k] = in.vx[k] = in.vy[k] = in.vz[k] = in.wx[k] = in.wy[k] = in.wz[k] = 0.0;
+        in.sx[k] = in.sy[k] = in.sz[k] = in.g[k] = 0.0;
+      }
+      if (lanes_avx2_)
+        contact::verlet_lanes_avx2(model_, in, out, padded, dt);
+      else
+        contact::verlet_lanes_portable(model_, in, out, padded, dt);
+      if (fresh) {
+        for (int k = 0; k < m; ++k) {
+          const std::size_t p = ls.p[k];
+          if (active_[p]) continue;
+          in.g[k] = model_.normal.impact_damping(out.vn[k]);
+          contact::verlet_contacts<double>(model_, in, out, k, dt);  // the same as its lane
+          active_[p] = 1;
+          damping_[p] = in.g[k];
+          ++st.new_contacts;
+        }
+      }
+      for (int k = 0; k < m; ++k) {
+        const std::size_t i = ls.i[k], j = ls.j[k], p = ls.p[k];
+        while (open < i) finish_row(open++);
+        if constexpr (kSpring) {
+          xi_store[p] = out.nx[k];
+          xi_store[np + p] = out.ny[k];
+          xi_store[2 * np + p] = out.nz[k];
+        }
+        acc[0] -= out.fx[k];
+        acc[1] -= out.fy[k];
+        acc[2] -= out.fz[k];
+        fx[j] += out.fx[k];
+        fy[j] += out.fy[k];
+        fz[j] += out.fz[k];
+        if constexpr (kSpin) {
+          acc[3] += out.tx[k];
+          acc[4] += out.ty[k];
+          acc[5] += out.tz[k];
+          tx[j] += out.tx[k];
+          ty[j] += out.ty[k];
+          tz[j] += out.tz[k];
+        }
+        if (out.delta[k] > st.max_overlap) {
+          st.max_overlap = out.delta[k];
+          st.worst_pair = static_cast<std::int64_t>(p);
+        }
+      }
+    }
+    while (open < r1) finish_row(open++);
   }
 
   /// Totals of the members' statistics (max overlap, new contacts, virial); clears the torques
@@ -1442,6 +1635,19 @@ class Engine final : public DemEngine {
   std::vector<std::size_t> bounds_;
   std::vector<std::vector<double>> buffers_;
   std::vector<Shortlist> shortlists_;  ///< one per thread (verlet_steps)
+  /// One member's scratch of verlet_rows: a chunk of shortlisted pairs, its contacts' inputs
+  /// and outputs.
+  struct LaneScratch {
+    static constexpr int kChunk = 64;
+    std::size_t p[kChunk], i[kChunk], j[kChunk];
+    int c[kChunk];
+    contact::VerletIn<kChunk> in;
+    contact::VerletOut<kChunk> out;
+  };
+  std::vector<std::unique_ptr<LaneScratch>> lane_scratch_;  ///< one per thread
+  /// Velocity Verlet's force loop: verlet_rows (else the pairwise loop), with AVX2 where the CPU
+  /// has it (GRANULAR_DEM_KERNEL = pairwise, portable or avx2 overrides; see lanes_from_env).
+  bool compact_ = true, lanes_avx2_ = false;
   std::vector<double> x_short_ref_;    ///< positions when the shortlists were built (as y's)
   double t_short_ = 0.0;               ///< and the time
   bool short_valid_ = false;           ///< false after any rebuild of the list, load or restore

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <random>
 #include <set>
@@ -12,6 +13,7 @@
 #include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
 #include "sim/dem/binary_collision.hpp"
+#include "sim/dem/contact/verlet_contact.hpp"
 #include "sim/dem/engine.hpp"
 #include "sim/dem/initial_state.hpp"
 #include "sim/dem/make_engine.hpp"
@@ -268,6 +270,67 @@ TEST(DemEngine, ContactHistoryHoldsExactlyTheTouchingPairs) {
     EXPECT_GT(checked_contacts, 30 * 300) << threads;  // a packing with contacts throughout
     EXPECT_GT(dem.list_builds(), builds0) << threads;  // and rebuilds of the list in the window
   }
+}
+
+/// Sets GRANULAR_DEM_KERNEL for the engines built while it lives (see force_kernel_from_env).
+class KernelChoice {
+ public:
+  explicit KernelChoice(const char* kernel) { ::setenv("GRANULAR_DEM_KERNEL", kernel, 1); }
+  ~KernelChoice() { ::unsetenv("GRANULAR_DEM_KERNEL"); }
+  KernelChoice(const KernelChoice&) = delete;
+  KernelChoice& operator=(const KernelChoice&) = delete;
+};
+
+TEST(DemEngine, ForceKernelsAgree) {
+  // Velocity Verlet's force loops (engine_impl.hpp, contact/verlet_contact.hpp): four contacts
+  // per call, on AVX2 and on the portable target, and the pairwise loop must give the same
+  // trajectory bit for bit (the same operations per contact in the same order, no fused
+  // multiply-adds, the forces summed in list order). Every tangential law, through new, lasting
+  // and ending contacts of a packing that the shear compresses (as in the history test above).
+  // One compressed, sheared packing (the history test's) is the start of every case: its
+  // contacts all begin anew in each engine.
+  core::Scene sc0 = sheared_packing(500, "hertz", "mindlin", "verlet");
+  sc0.particles.solid_fraction = 0.62;
+  const core::ParticleState start = [&] {
+    auto e = make_engine(sc0, 5);
+    e->advance_to(0.13);
+    return e->state();
+  }();
+  struct Case {
+    const char* normal;
+    const char* tangential;
+  };
+  for (const Case cs : {Case{"hertz", "mindlin"}, Case{"hertz_restitution", "mindlin"},
+                        Case{"linear", "viscous_coulomb"}, Case{"hertz", "eq20"}}) {
+    core::Scene sc = sheared_packing(500, cs.normal, cs.tangential, "verlet");
+    sc.particles.solid_fraction = 0.62;
+    auto run = [&](const char* kernel) {
+      const KernelChoice choice(kernel);
+      auto e = make_engine(sc, start);
+      auto& dem = dynamic_cast<DemEngine&>(*e);
+      e->advance_to(start.time + 500 * dem.time_step());
+      return std::make_tuple(e->state(), dem.contacts().size(), e->counters().collisions);
+    };
+    const std::string what = std::string(cs.normal) + "/" + cs.tangential;
+    const auto [pairwise, z_pairwise, new_pairwise] = run("pairwise");
+    const auto [portable, z_portable, new_portable] = run("portable");
+    EXPECT_GT(z_portable, 200u) << what;     // a packing with contacts
+    EXPECT_GT(new_portable, 300) << what;    // that began in the run
+    EXPECT_EQ(z_portable, z_pairwise) << what;
+    EXPECT_EQ(new_portable, new_pairwise) << what;
+    // The same operations in the same order as the pairwise loop's Eigen expressions, and the
+    // forces summed in the same order: the same bits.
+    EXPECT_TRUE(bitwise_equal(portable, pairwise)) << what;
+    if (contact::verlet_lanes_avx2_available()) {
+      const auto [avx2, z_avx2, new_avx2] = run("avx2");
+      EXPECT_TRUE(bitwise_equal(avx2, portable)) << what;
+      EXPECT_EQ(z_avx2, z_portable) << what;
+      EXPECT_EQ(new_avx2, new_portable) << what;
+    }
+  }
+  const KernelChoice bad("sse9");
+  EXPECT_THROW((void)make_engine(sheared_packing(100, "hertz", "mindlin", "verlet"), 1),
+               core::SceneError);
 }
 
 TEST(DemEngine, TooLargeTimeStepStopsWithAdvice) {

@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <string>
 
 #include "sim/core/constants.hpp"
 #include "sim/core/error.hpp"
 #include "sim/core/walls.hpp"
+#include "sim/dem/contact/verlet_contact.hpp"
 #include "sim/dem/engine.hpp"
 #include "sim/dem/make_engine.hpp"
 #include "sim/dem/wall_list.hpp"
@@ -270,6 +272,37 @@ TEST(DemWalls, RestartIsBitExactAndThreadsReproduce) {
     l1->advance_to(t2);
     l2->advance_to(t2);
     EXPECT_TRUE(bitwise_equal(l1->state(), l2->state()));
+  }
+}
+
+TEST(DemWalls, ForceKernelsGiveTheSameTrajectory) {
+  // Velocity Verlet's force loops (GRANULAR_DEM_KERNEL; DemEngine.ForceKernelsAgree without
+  // walls): between walls every grain's wall contacts and weight join its sums after its pairs,
+  // in the same order whichever loop runs, so a frictional bed under a loaded, spring-driven top
+  // wall on 2 threads runs the same bits with each.
+  core::Scene sc = walls_scene(250, 0.4, 8.0, 0.2);
+  sc.dem.tangential_model = "mindlin";
+  sc.dem.mu = 0.4;
+  sc.dem.threads = 2;
+  sc.body_force = core::UniformGravity{Vec3(0.0, 0.0, -9.81)};
+  const core::UnitSystem u = core::reduced_units(sc);
+  load_top_wall(sc, 50.0, 1.0, 0.0, 50.0 * 400.0 * u.mass / (u.time * u.time));
+  std::vector<const char*> kernels = {"pairwise", "portable"};
+  if (contact::verlet_lanes_avx2_available()) kernels.push_back("avx2");
+  std::vector<core::ParticleState> states;
+  std::vector<std::int64_t> wall_hits;
+  for (const char* k : kernels) {
+    ::setenv("GRANULAR_DEM_KERNEL", k, 1);
+    auto e = make_engine(sc, 11);
+    ::unsetenv("GRANULAR_DEM_KERNEL");
+    e->advance_to(2500 * dynamic_cast<DemEngine&>(*e).time_step());
+    states.push_back(e->state());
+    wall_hits.push_back(e->counters().wall_collisions);
+  }
+  EXPECT_GT(wall_hits[0], 20);
+  for (std::size_t k = 1; k < kernels.size(); ++k) {
+    EXPECT_TRUE(bitwise_equal(states[k], states[0])) << kernels[k];
+    EXPECT_EQ(wall_hits[k], wall_hits[0]) << kernels[k];
   }
 }
 
