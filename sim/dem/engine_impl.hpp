@@ -80,6 +80,10 @@ enum class ForceKernel { kPairwise, kPortable, kAvx2 };
 struct Shortlist {
   std::vector<std::int64_t> offsets;  ///< per row of the thread, relative to its first row
   std::vector<std::int64_t> pairs;    ///< list indices p
+  // Per entry, copies of what verlet_rows reads for each pair (one load each, not two through p).
+  std::vector<std::int32_t> row;      ///< the pair's row i
+  std::vector<std::int32_t> partner;  ///< its partner j (list_.partner[p])
+  std::vector<std::uint8_t> image;    ///< its image code (list_.image[p])
 };
 
 /// Statistics of one force evaluation.
@@ -142,7 +146,8 @@ class Engine final : public DemEngine {
          active_.capacity() + sizeof(core::Int3) * image_.capacity();
     for (const auto& v : buffers_) b += sizeof(double) * v.capacity();
     for (const auto& l : shortlists_)
-      b += sizeof(std::int64_t) * (l.offsets.capacity() + l.pairs.capacity());
+      b += sizeof(std::int64_t) * (l.offsets.capacity() + l.pairs.capacity()) +
+           sizeof(std::int32_t) * (l.row.capacity() + l.partner.capacity()) + l.image.capacity();
     b += sizeof(double) * x_short_ref_.capacity();
     b += sizeof(std::int64_t) * wlist_.offsets.capacity() +
          (sizeof(std::int32_t) + 2) * wlist_.code.capacity() + sizeof(double) * wdamp_.capacity();
@@ -1018,11 +1023,8 @@ class Engine final : public DemEngine {
     const double *pwx = y + 6 * n, *pwy = y + 7 * n, *pwz = y + 8 * n;
     double *fx = fo, *fy = fo + n, *fz = fo + 2 * n;
     double *tx = to, *ty = to + n, *tz = to + 2 * n;
-    const std::int32_t* partner = list_.partner.data();
-    const std::uint8_t* image = list_.image.data();
     const Shortlist& sl = shortlists_[static_cast<std::size_t>(tid)];
-    const std::int64_t* off = sl.offsets.data();  // relative to row r0
-    const std::int64_t total = off[r1 - r0];
+    const std::int64_t total = static_cast<std::int64_t>(sl.pairs.size());
     LaneScratch& ls = *lane_scratch_[static_cast<std::size_t>(tid)];
     auto& in = ls.in;
     auto& out = ls.out;
@@ -1046,15 +1048,16 @@ class Engine final : public DemEngine {
       }
       for (double& a : acc) a = 0.0;
     };
-    std::size_t row = r0, open = r0;  // the row of the next shortlisted pair; the open row
+    std::size_t open = r0;  // the row whose own sums are open
     for (std::int64_t q0 = 0; q0 < total; q0 += kChunk) {
       const std::int64_t qe = std::min(total, q0 + kChunk);
       int m = 0;
-      for (std::int64_t q = q0; q < qe; ++q) {
-        while (off[row - r0 + 1] <= q) ++row;
-        const auto p = static_cast<std::size_t>(sl.pairs[static_cast<std::size_t>(q)]);
-        const auto j = static_cast<std::size_t>(partner[p]);
-        const int c = image[p];
+      for (std::int64_t qq = q0; qq < qe; ++qq) {
+        const auto q = static_cast<std::size_t>(qq);
+        const auto p = static_cast<std::size_t>(sl.pairs[q]);
+        const auto row = static_cast<std::size_t>(sl.row[q]);
+        const auto j = static_cast<std::size_t>(sl.partner[q]);
+        const int c = sl.image[q];
         const double dx = px[j] + sh.x[c] - px[row];
         const double dy = py[j] + sh.y[c] - py[row];
         const double dz = pz[j] + sh.z[c] - pz[row];
@@ -1190,6 +1193,9 @@ class Engine final : public DemEngine {
     Shortlist& sl = shortlists_[static_cast<std::size_t>(tid)];
     sl.offsets.assign(r1 - r0 + 1, 0);
     sl.pairs.clear();
+    sl.row.clear();
+    sl.partner.clear();
+    sl.image.clear();
     for (std::size_t i = r0; i < r1; ++i) {
       for (auto p = list_.offsets[i]; p < list_.offsets[i + 1]; ++p) {
         const auto j = static_cast<std::size_t>(list_.partner[p]);
@@ -1199,6 +1205,9 @@ class Engine final : public DemEngine {
         const double dz = y[2 * n + j] + sh.z[c] - y[2 * n + i];
         if (dx * dx + dy * dy + dz * dz < cut2) {
           sl.pairs.push_back(p);
+          sl.row.push_back(static_cast<std::int32_t>(i));
+          sl.partner.push_back(static_cast<std::int32_t>(j));
+          sl.image.push_back(static_cast<std::uint8_t>(c));
         } else if (active_[static_cast<std::size_t>(p)]) {
           active_[static_cast<std::size_t>(p)] = 0;
           if constexpr (kSpring)
