@@ -86,6 +86,18 @@ struct Shortlist {
   std::vector<std::uint8_t> image;    ///< its image code (list_.image[p])
 };
 
+/// The columns of a force loop: positions, velocities and spins of the state vector y
+/// (y = [x | v | omega | ...], one column of n per component), and the force and torque
+/// columns it sums into (f, t: three columns of n each).
+struct ForceColumns {
+  const double *px, *py, *pz, *pvx, *pvy, *pvz, *pwx, *pwy, *pwz;
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+  ForceColumns(const double* y, double* f, double* t, std::size_t n)
+      : px(y), py(y + n), pz(y + 2 * n), pvx(y + 3 * n), pvy(y + 4 * n), pvz(y + 5 * n),
+        pwx(y + 6 * n), pwy(y + 7 * n), pwz(y + 8 * n), fx(f), fy(f + n), fz(f + 2 * n), tx(t),
+        ty(t + n), tz(t + 2 * n) {}
+};
+
 /// Statistics of one force evaluation.
 struct ForceStats {
   double max_overlap = 0.0;
@@ -860,11 +872,8 @@ class Engine final : public DemEngine {
     if constexpr (kSpin) std::fill(out_t, out_t + 3 * n, 0.0);
     const std::size_t r0 = bounds_[static_cast<std::size_t>(tid)];
     const std::size_t r1 = bounds_[static_cast<std::size_t>(tid) + 1];
-    const double *px = y, *py = y + n, *pz = y + 2 * n;
-    const double *pvx = y + 3 * n, *pvy = y + 4 * n, *pvz = y + 5 * n;
-    const double *pwx = y + 6 * n, *pwy = y + 7 * n, *pwz = y + 8 * n;
-    double *fx = out_f, *fy = out_f + n, *fz = out_f + 2 * n;
-    double *tx = out_t, *ty = out_t + n, *tz = out_t + 2 * n;
+    const auto [px, py, pz, pvx, pvy, pvz, pwx, pwy, pwz, fx, fy, fz, tx, ty, tz] =
+        ForceColumns(y, out_f, out_t, n);
     const std::int32_t* partner = list_.partner.data();
     const std::uint8_t* image = list_.image.data();
     const Shortlist& sl = shortlists_[static_cast<std::size_t>(tid)];
@@ -1018,11 +1027,8 @@ class Engine final : public DemEngine {
     double* xi_store = const_cast<double*>(y) + 9 * n;
     const std::size_t r0 = bounds_[static_cast<std::size_t>(tid)];
     const std::size_t r1 = bounds_[static_cast<std::size_t>(tid) + 1];
-    const double *px = y, *py = y + n, *pz = y + 2 * n;
-    const double *pvx = y + 3 * n, *pvy = y + 4 * n, *pvz = y + 5 * n;
-    const double *pwx = y + 6 * n, *pwy = y + 7 * n, *pwz = y + 8 * n;
-    double *fx = fo, *fy = fo + n, *fz = fo + 2 * n;
-    double *tx = to, *ty = to + n, *tz = to + 2 * n;
+    const auto [px, py, pz, pvx, pvy, pvz, pwx, pwy, pwz, fx, fy, fz, tx, ty, tz] =
+        ForceColumns(y, fo, to, n);
     const Shortlist& sl = shortlists_[static_cast<std::size_t>(tid)];
     const std::int64_t total = static_cast<std::int64_t>(sl.pairs.size());
     LaneScratch& ls = *lane_scratch_[static_cast<std::size_t>(tid)];
