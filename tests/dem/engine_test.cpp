@@ -300,8 +300,10 @@ TEST(DemEngine, ForceKernelsAgree) {
     const char* normal;
     const char* tangential;
   };
+  // (Smooth spheres run the pairwise loop by default; the override must work for them too.)
   for (const Case cs : {Case{"hertz", "mindlin"}, Case{"hertz_restitution", "mindlin"},
-                        Case{"linear", "viscous_coulomb"}, Case{"hertz", "eq20"}}) {
+                        Case{"linear", "viscous_coulomb"}, Case{"hertz", "eq20"},
+                        Case{"hertz", "none"}}) {
     core::Scene sc = sheared_packing(500, cs.normal, cs.tangential, "verlet");
     sc.particles.solid_fraction = 0.62;
     auto run = [&](const char* kernel) {
