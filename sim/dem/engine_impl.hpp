@@ -48,10 +48,10 @@ struct EngineSettings {
 /// Velocity Verlet's force loop: the pairwise loop over the shortlist (force_job: Eigen
 /// vectors, one contact after another) or verlet_rows (the touching pairs first, then four
 /// contacts at a time, portable or AVX2). Models with a tangential force (spin) run
-/// verlet_rows with AVX2 where the CPU has it (1.4-1.5x the pairwise loop's speed with Mindlin
-/// springs, benchmarks/README.md), else the pairwise loop: without AVX2 the four lanes cost
-/// more than they save, and so does verlet_rows' chunking for smooth spheres, whose contacts are
-/// cheap. The environment variable GRANULAR_DEM_KERNEL = pairwise, portable or avx2 chooses (for
+/// verlet_rows with AVX2 where the CPU has it (1.5x the pairwise loop's speed with Mindlin
+/// springs on 1 thread, 1.4x on 2; sim/dem/README.md), else the pairwise loop: without AVX2 the
+/// four lanes cost more than they save, and so does verlet_rows' chunking for smooth spheres,
+/// whose contacts are cheap. The environment variable GRANULAR_DEM_KERNEL = pairwise, portable or avx2 chooses (for
 /// tests and benchmarks): all three run the same trajectory bit for bit (tests/dem).
 enum class ForceKernel { kPairwise, kPortable, kAvx2 };
 [[nodiscard]] inline ForceKernel force_kernel_from_env(bool with_spin) {
