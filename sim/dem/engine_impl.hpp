@@ -51,8 +51,9 @@ struct EngineSettings {
 /// verlet_rows with AVX2 where the CPU has it (1.5x the pairwise loop's speed with Mindlin
 /// springs on 1 thread, 1.4x on 2; sim/dem/README.md), else the pairwise loop: without AVX2 the
 /// four lanes cost more than they save, and so does verlet_rows' chunking for smooth spheres,
-/// whose contacts are cheap. The environment variable GRANULAR_DEM_KERNEL = pairwise, portable or avx2 chooses (for
-/// tests and benchmarks): all three run the same trajectory bit for bit (tests/dem).
+/// whose contacts are cheap. The environment variable GRANULAR_DEM_KERNEL = pairwise, portable
+/// or avx2 chooses (for tests and benchmarks): all three run the same trajectory bit for bit
+/// (tests/dem).
 enum class ForceKernel { kPairwise, kPortable, kAvx2 };
 [[nodiscard]] inline ForceKernel force_kernel_from_env(bool with_spin) {
   const bool avx2 = contact::verlet_lanes_avx2_available();
@@ -134,10 +135,8 @@ class Engine final : public DemEngine {
   Engine(const Model& model, const Model& site_model, const Model& plane_model,
          const ReducedLaws& laws, const EngineSettings& settings, const core::ParticleState& state)
       : model_(model), site_model_(site_model), plane_model_(plane_model), laws_(laws),
-        set_(settings), team_(std::make_unique<ThreadTeam>(settings.threads)) {
-    const ForceKernel k = force_kernel_from_env(kSpin);
-    compact_ = k != ForceKernel::kPairwise;
-    lanes_avx2_ = k == ForceKernel::kAvx2;
+        set_(settings), team_(std::make_unique<ThreadTeam>(settings.threads)),
+        kernel_(force_kernel_from_env(kSpin)) {
     load_state(state);
   }
 
@@ -878,7 +877,7 @@ class Engine final : public DemEngine {
     const std::uint8_t* image = list_.image.data();
     const Shortlist& sl = shortlists_[static_cast<std::size_t>(tid)];
     if constexpr (M == contact::SpringMode::kStep && kShort && !kVirial) {
-      if (compact_) {
+      if (kernel_ != ForceKernel::kPairwise) {
         verlet_rows(tid, sh, t, y, out_f, out_t, dt, st);
         sum_buffers(tid, f, tq);
         return;
@@ -1109,7 +1108,7 @@ class Engine final : public DemEngine {
         in.dy[k] = in.dz[k] = in.vx[k] = in.vy[k] = in.vz[k] = in.wx[k] = in.wy[k] = in.wz[k] = 0.0;
         in.sx[k] = in.sy[k] = in.sz[k] = in.g[k] = 0.0;
       }
-      if (lanes_avx2_)
+      if (kernel_ == ForceKernel::kAvx2)
         contact::verlet_lanes_avx2(model_, in, out, padded, dt);
       else
         contact::verlet_lanes_portable(model_, in, out, padded, dt);
@@ -1660,9 +1659,8 @@ class Engine final : public DemEngine {
     contact::VerletOut<kChunk> out;
   };
   std::vector<std::unique_ptr<LaneScratch>> lane_scratch_;  ///< one per thread
-  /// Velocity Verlet's force loop: verlet_rows (else the pairwise loop), with AVX2 where the CPU
-  /// has it (GRANULAR_DEM_KERNEL = pairwise, portable or avx2 overrides; see lanes_from_env).
-  bool compact_ = true, lanes_avx2_ = false;
+  /// Velocity Verlet's force loop (see force_kernel_from_env).
+  ForceKernel kernel_ = ForceKernel::kPairwise;
   std::vector<double> x_short_ref_;    ///< positions when the shortlists were built (as y's)
   double t_short_ = 0.0;               ///< and the time
   bool short_valid_ = false;           ///< false after any rebuild of the list, load or restore
